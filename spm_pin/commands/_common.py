@@ -1,0 +1,77 @@
+"""Helpers shared by the command modules: design from a config file or from flags, atomic writes."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ..config import design_from_config, design_from_table, load_toml
+from ..design import Design
+from ..errors import ConfigError
+
+__all__ = ["add_design_arguments", "design_and_config", "atomic_write_text", "atomic_write", "finite_float"]
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite float."""
+    try:
+        val = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if val != val or val in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"must be finite: {text!r}")
+    return val
+
+
+def add_design_arguments(parser: argparse.ArgumentParser, config_required: bool = False) -> None:
+    """CONFIG positional (optional unless ``config_required``) and the design flags (degrees, metres)."""
+    parser.add_argument("config", nargs=None if config_required else "?", help="TOML config file")
+    g = parser.add_argument_group("design flags (instead of, or overriding, the config's [design])")
+    for name, unit in (("alpha1", "deg"), ("alpha2", "deg"), ("beta", "deg"), ("a", "m"), ("R", "m")):
+        g.add_argument(f"--{name}", type=finite_float, metavar=unit.upper(), help=f"{name} [{unit}]")
+    g.add_argument("--working-mode", type=int, nargs=3, metavar=("M1", "M2", "M3"), help="+1 or -1 per leg")
+
+
+def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]:
+    """The design given by a config file and/or flags, and the config (empty without a file)."""
+    cfg: dict[str, Any] = load_toml(args.config) if getattr(args, "config", None) else {}
+    table = dict(cfg.get("design", {}))
+    for name in ("alpha1", "alpha2", "beta", "a", "R"):
+        val = getattr(args, name, None)
+        if val is not None:
+            table[name] = val
+    if getattr(args, "working_mode", None) is not None:
+        table["working_mode"] = list(args.working_mode)
+    missing = [n for n in ("alpha1", "alpha2", "beta", "a", "R") if n not in table]
+    if missing:
+        raise ConfigError(
+            f"design.{missing[0]}", "is required: give a CONFIG with [design] or the flag --" + missing[0]
+        )
+    cfg = dict(cfg)
+    cfg["design"] = table
+    if "design" in cfg:
+        return design_from_table(table, cfg.get("mass"), cfg.get("stiffness")), cfg
+    return design_from_config(cfg), cfg
+
+
+def atomic_write(path: str | Path, write: Callable[[Path], object]) -> None:
+    """Call ``write(tmp)`` on a temporary file next to ``path``, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically."""
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
