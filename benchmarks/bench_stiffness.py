@@ -1,0 +1,53 @@
+"""Benchmark: worst-case deflections of one design over the 12 x 10 x 12 workspace grid (1,440 orientations).
+
+Target: under 10 ms on one core. Run on one core with
+``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 .venv/bin/python benchmarks/bench_stiffness.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from spm_pin.design import Design
+from spm_pin.kinematics import workspace_grid
+from spm_pin.stiffness import StiffnessSettings, cartesian_stiffness, strength_constraints, worst_deflections
+
+ID_I = (47.2, 91.7, 88.4, 0.0120, 0.1659)
+
+
+def bench(fn, repeats: int) -> float:  # noqa: ANN001
+    """Median wall time [ms] of ``fn()`` over ``repeats`` calls (after one warm-up call)."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=50)
+    args = parser.parse_args()
+    design = Design.from_degrees(*ID_I)
+    grid = workspace_grid(12, 10, 12)
+    for name in ("box", "axes"):
+        s = StiffnessSettings(moment_set=name)
+        ms = bench(lambda s=s: worst_deflections(design, s, grid), args.repeats)
+        print(f"worst_deflections ({name}), {len(grid)} orientations: median {ms:.2f} ms")
+    s = StiffnessSettings()
+    print(
+        f"strength_constraints, {len(grid)} orientations: median "
+        f"{bench(lambda: strength_constraints(design, s, grid), args.repeats):.2f} ms"
+    )
+    print(
+        f"cartesian_stiffness, {len(grid)} orientations: median "
+        f"{bench(lambda: cartesian_stiffness(design, s, grid), args.repeats):.2f} ms"
+    )
+
+
+if __name__ == "__main__":
+    main()
