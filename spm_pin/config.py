@@ -84,9 +84,11 @@ def get_float(
     lo: float | None = None,
     hi: float | None = None,
     lo_open: bool = False,
+    hi_open: bool = False,
     allow_inf: bool = False,
 ) -> float:
-    """A number from ``table[key]`` (or ``default``), checked against [lo, hi] (``lo_open``: lo excluded)."""
+    """A number from ``table[key]`` (or ``default``), checked against [lo, hi] (``lo_open``/``hi_open``:
+    that bound excluded)."""
     name = _name(where, key)
     if key not in table:
         if default is None:
@@ -101,10 +103,11 @@ def get_float(
     if math.isnan(val) or (math.isinf(val) and not allow_inf):
         raise ConfigError(name, f"must be finite, got {raw!r}")
     lo_txt = "(" if lo_open else "["
-    rng = f"{lo_txt}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}]"
+    hi_txt = ")" if hi_open else "]"
+    rng = f"{lo_txt}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{hi_txt}"
     if lo is not None and (val < lo or (lo_open and val == lo)):
         raise ConfigError(name, f"must lie in {rng}, got {val:g}")
-    if hi is not None and val > hi:
+    if hi is not None and (val > hi or (hi_open and val == hi)):
         raise ConfigError(name, f"must lie in {rng}, got {val:g}")
     return val
 
@@ -238,8 +241,8 @@ def design_from_table(
     """Build a :class:`Design` from a [design] table (degrees, metres), an optional [mass] table and the
     material keys ``E``, ``G`` of an optional [stiffness] table."""
     check_keys(design, ("alpha1", "alpha2", "beta", "R", "a", "working_mode", "density", "name"), where)
-    alpha1 = get_float(design, "alpha1", where, lo=0.0, hi=180.0, lo_open=True)
-    alpha2 = get_float(design, "alpha2", where, lo=0.0, hi=180.0, lo_open=True)
+    alpha1 = get_float(design, "alpha1", where, lo=0.0, hi=180.0, lo_open=True, hi_open=True)
+    alpha2 = get_float(design, "alpha2", where, lo=0.0, hi=180.0, lo_open=True, hi_open=True)
     beta = get_float(design, "beta", where, lo=0.0, hi=90.0, lo_open=True)
     R = get_float(design, "R", where, lo=0.0, lo_open=True)
     a = get_float(design, "a", where, lo=0.0, lo_open=True)
@@ -255,9 +258,6 @@ def design_from_table(
     E = get_float(stiff, "E", "stiffness", 210e9, lo=0.0, lo_open=True)
     G = get_float(stiff, "G", "stiffness", 81e9, lo=0.0, lo_open=True)
     mass_model = _mass_model(mass or {})
-    for key, val in (("alpha1", alpha1), ("alpha2", alpha2)):
-        if not 0.0 < val < 180.0:
-            raise ConfigError(f"{where}.{key}", f"must lie in (0, 180) deg, got {val:g}")
     return Design.from_degrees(alpha1, alpha2, beta, a, R, mode_raw, material=Material(density, E, G), mass=mass_model)
 
 

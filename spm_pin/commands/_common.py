@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
-from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
-from ..config import design_from_config, design_from_table, load_toml
+from ..atomic import atomic_write, atomic_write_text
+from ..config import design_from_table, load_toml
 from ..design import Design
 from ..errors import ConfigError
 
@@ -53,25 +50,4 @@ def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]
         )
     cfg = dict(cfg)
     cfg["design"] = table
-    if "design" in cfg:
-        return design_from_table(table, cfg.get("mass"), cfg.get("stiffness")), cfg
-    return design_from_config(cfg), cfg
-
-
-def atomic_write(path: str | Path, write: Callable[[Path], object]) -> None:
-    """Call ``write(tmp)`` on a temporary file next to ``path``, then rename it into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
-    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+    return design_from_table(table, cfg.get("mass"), cfg.get("stiffness")), cfg

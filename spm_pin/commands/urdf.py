@@ -1,0 +1,40 @@
+"""``spm-pin urdf export``: write the URDF of a design (from a config file and/or design flags).
+
+spm-pin urdf export CONFIG.toml -o spm.urdf
+spm-pin urdf export --alpha1 47.2 --alpha2 91.7 --beta 88.4 --a 0.012 --R 0.1659 -o spm.urdf
+spm-pin urdf export CONFIG.toml            # (or -o -) prints the URDF on stdout
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import add_design_arguments, atomic_write_text, design_and_config
+
+NAME = "urdf"
+HELP = "URDF of a design (xacro template urdf_templates/spm.urdf.xacro)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``urdf`` subcommands."""
+    sub = parser.add_subparsers(dest="urdf_command", metavar="SUBCOMMAND", required=True)
+    export = sub.add_parser("export", help="write the URDF of a design", description="Write the URDF of a design.")
+    add_design_arguments(export)
+    export.add_argument(
+        "-o", "--output", default="-", metavar="PATH", help="output URDF file ('-' or omitted: standard output)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render the URDF, then write it atomically (nothing is written when anything fails)."""
+    from ..urdf import urdf_string
+
+    design, _cfg = design_and_config(args)
+    text = urdf_string(design)
+    if args.output in (None, "-"):
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        atomic_write_text(args.output, text)
+    return 0

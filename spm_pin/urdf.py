@@ -1,0 +1,152 @@
+"""Design -> URDF text, by rendering ``urdf_templates/spm.urdf.xacro`` in-process with the xacro API.
+
+The kinematic tree, link and joint names and frames are those of CONVENTIONS-internal.md (the same as
+the programmatic Pinocchio model): 9 revolute joints ``leg{i}_theta``, ``leg{i}_psi``, ``leg{i}_xi``
+(nq = nv = 9 in Pinocchio), links ``base``, ``leg{i}_slider``, ``leg{i}_distal``, ``platform``,
+``leg{2,3}_stub`` (negligible inertia, see :data:`STUB_MASS`), and the loop-closure frames ``closure{i}_platform`` / ``closure{i}_stub``
+(links without inertial on fixed joints ``closure{i}_platform_joint`` / ``closure{i}_stub_joint``).
+
+Inertials are placed at each body's COM with the orientation of its DESIGN.md body frame and the full
+inertia tensor about the COM in that frame (from :func:`spm_pin.inertia.mass_properties`).
+
+Rendering takes a few tens of milliseconds (see :func:`urdf_string`); the xacro module keeps global
+state, so rendering is serialized with a lock.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import xml.dom.minidom
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .commands._common import atomic_write_text
+from .design import Design
+from .errors import AssemblyError, ConfigError
+from .inertia import BodyInertia, mass_properties
+
+__all__ = [
+    "TEMPLATE_PATH",
+    "STUB_MASS",
+    "STUB_INERTIA",
+    "xacro_arguments",
+    "urdf_from_arguments",
+    "urdf_string",
+    "export_urdf",
+]
+
+#: the xacro template
+TEMPLATE_PATH: Path = Path(__file__).resolve().parent.parent / "urdf_templates" / "spm.urdf.xacro"
+
+#: mass [kg] and isotropic inertia about O [kg m^2] of each stub ``leg2_stub``, ``leg3_stub`` (COM at O,
+#: so gravity does no work on it). Exactly massless stubs (both 0: no inertial) leave the tree's
+#: joint-space inertia singular in the leg2_xi / leg3_xi rows, and pin 4.1's ``aba`` and
+#: ``constraintDynamics`` then return NaN; 1e-10 kg m^2 changes closed-loop accelerations by ~3e-8
+#: relative on design ID-I.
+STUB_MASS: float = 1e-8
+STUB_INERTIA: float = 1e-10
+
+_LOCK = threading.Lock()
+_TENSOR_KEYS = (("ixx", 0, 0), ("iyy", 1, 1), ("izz", 2, 2), ("ixy", 0, 1), ("ixz", 0, 2), ("iyz", 1, 2))
+
+
+def _num(x: float) -> str:
+    """A float as text that round-trips exactly."""
+    return repr(float(x))
+
+
+def _tensor_args(prefix: str, body: BodyInertia) -> dict[str, str]:
+    inertia = np.asarray(body.inertia, dtype=float)
+    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
+        raise ConfigError(f"mass.{prefix}.inertia", "must be a finite 3 x 3 tensor")
+    if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=1e-15):
+        raise ConfigError(f"mass.{prefix}.inertia", "must be symmetric")
+    eig = np.linalg.eigvalsh(inertia)
+    if eig[0] <= 0.0:
+        raise ConfigError(f"mass.{prefix}.inertia", f"must be positive definite, principal moments {eig.tolist()}")
+    return {f"{prefix}_{key}": _num(inertia[r, c]) for key, r, c in _TENSOR_KEYS}
+
+
+def xacro_arguments(design: Design) -> dict[str, str]:
+    """The template's arguments for a design: geometry (degrees, metres) and mass properties (SI).
+
+    Raises:
+        AssemblyError: the mass model puts a COM where the template's conventions cannot (the platform
+            COM off its z axis at R cos(beta), the distal COM off its e_x axis).
+        ConfigError: an inertia tensor is not symmetric positive definite.
+    """
+    mp = mass_properties(design)
+    deg = design.degrees
+    args = {k: _num(deg[k]) for k in ("alpha1", "alpha2", "beta", "a", "R")}
+
+    p = mp.platform
+    z_p = design.R * math.cos(design.beta)
+    if not np.allclose(p.com, [0.0, 0.0, z_p], rtol=0.0, atol=1e-12 * max(design.R, 1.0)):
+        raise AssemblyError(f"platform COM {p.com.tolist()} m is not at (0, 0, R cos beta) = (0, 0, {z_p:.6g})")
+    d = mp.distal
+    if abs(d.com[1]) > 1e-12 or abs(d.com[2]) > 1e-12:
+        raise AssemblyError(f"distal link COM {d.com.tolist()} m is not on its e_x axis")
+    s = mp.slider
+
+    args["platform_mass"] = _num(p.mass)
+    args.update(_tensor_args("platform", p))
+    args["distal_mass"] = _num(d.mass)
+    args["distal_com"] = _num(d.com[0])
+    args.update(_tensor_args("distal", d))
+    args["slider_mass"] = _num(s.mass)
+    for k, c in zip("xyz", s.com, strict=True):
+        args[f"slider_com_{k}"] = _num(c)
+    args.update(_tensor_args("slider", s))
+    args["stub_mass"] = _num(STUB_MASS)
+    args["stub_inertia"] = _num(STUB_INERTIA)
+    return args
+
+
+def urdf_from_arguments(arguments: Mapping[str, str], header: str | None = None) -> str:
+    """Render the template with the given xacro arguments (missing ones take the template defaults).
+
+    Raises:
+        AssemblyError: xacro rejects the arguments (e.g. a check of the template fails).
+    """
+    import xacro  # deferred: importing xacro takes a while and most commands do not need it
+
+    mappings = {str(k): str(v) for k, v in arguments.items()}
+    with _LOCK:
+        try:
+            xacro.init_stacks(str(TEMPLATE_PATH))
+            doc = xacro.parse(None, str(TEMPLATE_PATH))
+            xacro.process_doc(doc, mappings=mappings)  # xacro adds the defaults to the dict it is given
+        except xacro.XacroException as exc:
+            raise AssemblyError(f"xacro could not render {TEMPLATE_PATH.name}: {exc}") from None
+        except (ValueError, SyntaxError, NameError, TypeError) as exc:
+            raise AssemblyError(f"xacro could not render {TEMPLATE_PATH.name}: {exc}") from None
+    if header:
+        doc.insertBefore(xml.dom.minidom.Comment(f" {header} "), doc.firstChild)
+    return doc.toprettyxml(indent="  ")
+
+
+def urdf_string(design: Design) -> str:
+    """The URDF of a design, rendered in-process.
+
+    Takes about 0.11 s (design ID-I, default segment counts; ~0.02 s with minimal geometry), nearly
+    all of it xacro's macro expansion of the ~110 visual/collision primitives; ``pin.buildModelFromXML``
+    of the result takes ~1.5 ms.
+    """
+    deg = design.degrees
+    header = (
+        f"spm_pin {__version__}: coaxial SPM, alpha1 = {deg['alpha1']:.6g} deg, alpha2 = {deg['alpha2']:.6g} deg, "
+        f"beta = {deg['beta']:.6g} deg, a = {design.a:.6g} m, R = {design.R:.6g} m; generated from "
+        f"urdf_templates/{TEMPLATE_PATH.name}, do not edit"
+    )
+    return urdf_from_arguments(xacro_arguments(design), header=header)
+
+
+def export_urdf(design: Design, path: str | Path) -> Path:
+    """Write the URDF of a design to ``path`` atomically (no partial file on error); returns the path."""
+    text = urdf_string(design)
+    atomic_write_text(path, text)
+    return Path(path)
