@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 from .design import BodyMass, Design
 
 __all__ = [
+    "STUB_MASS",
+    "STUB_INERTIA",
     "BodyInertia",
     "MassProperties",
     "arc_mass",
@@ -34,6 +36,14 @@ __all__ = [
 ]
 
 Array = NDArray[Any]
+
+#: mass [kg] and isotropic inertia about O [kg m^2] of each stub body ``leg2_stub``, ``leg3_stub`` (the cut
+#: ends of legs 2 and 3, welded to the platform; COM at O, so gravity does no work on them). Exactly
+#: massless stubs leave the tree's joint-space inertia singular in the leg2_xi / leg3_xi rows (pin 4.1's
+#: ``aba`` and ``constraintDynamics`` return NaN, and simulators such as Gazebo drop massless links);
+#: 1e-10 kg m^2 changes closed-loop accelerations by about 3e-8 relative on design ID-I.
+STUB_MASS: float = 1e-8
+STUB_INERTIA: float = 1e-10
 
 
 @dataclass(frozen=True)

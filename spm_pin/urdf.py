@@ -27,7 +27,7 @@ from . import __version__
 from .commands._common import atomic_write_text
 from .design import Design
 from .errors import AssemblyError, ConfigError
-from .inertia import BodyInertia, mass_properties
+from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties
 
 __all__ = [
     "TEMPLATE_PATH",
@@ -42,13 +42,6 @@ __all__ = [
 #: the xacro template
 TEMPLATE_PATH: Path = Path(__file__).resolve().parent.parent / "urdf_templates" / "spm.urdf.xacro"
 
-#: mass [kg] and isotropic inertia about O [kg m^2] of each stub ``leg2_stub``, ``leg3_stub`` (COM at O,
-#: so gravity does no work on it). Exactly massless stubs (both 0: no inertial) leave the tree's
-#: joint-space inertia singular in the leg2_xi / leg3_xi rows, and pin 4.1's ``aba`` and
-#: ``constraintDynamics`` then return NaN; 1e-10 kg m^2 changes closed-loop accelerations by ~3e-8
-#: relative on design ID-I.
-STUB_MASS: float = 1e-8
-STUB_INERTIA: float = 1e-10
 
 _LOCK = threading.Lock()
 _TENSOR_KEYS = (("ixx", 0, 0), ("iyy", 1, 1), ("izz", 2, 2), ("ixy", 0, 1), ("ixz", 0, 2), ("iyz", 1, 2))

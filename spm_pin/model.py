@@ -1,0 +1,586 @@
+"""Pinocchio model of the coaxial SPM: kinematic tree, loop closures, mechanism state -> (q, v, a).
+
+This is the only module of spm_pin that calls Pinocchio's constraint API (pin 4.1, DESIGN.md section 3).
+
+Kinematic tree (CONVENTIONS-internal.md, identical to ``urdf_templates/spm.urdf.xacro``): for each leg
+i = 1, 2, 3 (eta_i = 0, 120, 240 deg) the chain ``base -leg{i}_theta-> leg{i}_slider -leg{i}_psi->
+leg{i}_distal -leg{i}_xi-> platform`` (leg 1) or ``-> leg{i}_stub`` (legs 2, 3, massless). All joints are
+revolute about axes through O:
+
+- ``leg{i}_theta``: placement rpy (0, 0, eta_i), axis (0, 0, -1) (``JointModelRevoluteUnaligned``; Pinocchio's
+  URDF parser turns a -z axis into this joint type, not into ``JointModelRZ``), q = theta_i;
+- ``leg{i}_psi``: placement identity, axis v0 = (0, sin a1, -cos a1);
+- ``leg{i}_xi``: placement rpy (eps, 0, 0), eps = alpha1 + alpha2 + beta - pi, axis w* = (0, sin b, cos b).
+
+The platform link frame is Q and the stub of leg i is Q Rz(eta_i) when the loops are closed. Legs 2 and 3
+are welded to the platform with ``CONTACT_6D`` constraints between the frames ``closure{i}_stub`` and
+``closure{i}_platform`` (LOCAL). Their 12 x 9 Jacobian has rank 6: each weld of two chains that rotate
+about O has 3 independent rotation rows; its translation rows are omega x r and depend on them. The
+admissible-velocity map G (9 x 3, actuator rates -> all joint rates) spans the Jacobian's null space.
+
+Indices: joints are addressed by name (``leg{i}_{theta,psi,xi}``); :attr:`SpmModel.idx_v` is a (3 legs,
+3 joints) table of velocity indices, joint order theta, psi, xi.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .design import Design
+from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties
+from .kinematics import ETA, U_AXES, jacobians, v_axes, w_axes
+
+__all__ = [
+    "JOINT_KINDS",
+    "joint_name",
+    "SpmModel",
+    "ClosureResidual",
+    "leg_rates_given_inputs",
+    "leg_accelerations_given_inputs",
+    "admissible_velocity_map",
+    "rot_x",
+    "rot_z",
+]
+
+Array = NDArray[np.float64]
+
+#: the joints of a leg, in chain order
+JOINT_KINDS: tuple[str, str, str] = ("theta", "psi", "xi")
+
+#: default Baumgarte gains (Kp [1/s^2], Kd [1/s]) and proximal settings of the closed-loop forward dynamics
+DEFAULT_BAUMGARTE: tuple[float, float] = (400.0, 40.0)
+DEFAULT_PROXIMAL: tuple[float, float, int] = (1e-12, 1e-8, 20)
+
+
+def joint_name(leg: int, kind: str) -> str:
+    """Name of joint ``kind`` (theta, psi or xi) of leg ``leg`` (0-based)."""
+    return f"leg{leg + 1}_{kind}"
+
+
+def rot_x(angle: float) -> Array:
+    """Rx(angle), (3, 3)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_z(angle: float) -> Array:
+    """Rz(angle), (3, 3)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rot_z_batch(angle: Array) -> Array:
+    """Rz of an array of angles (...) -> (..., 3, 3)."""
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros(angle.shape + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def _rodrigues_batch(axis: Array, angle: Array) -> Array:
+    """Rot(axis, angle) for a fixed unit axis (3,) and angles (...) -> (..., 3, 3)."""
+    K = pin.skew(axis)
+    K2 = K @ K
+    return np.eye(3) + np.sin(angle)[..., None, None] * K + (1.0 - np.cos(angle))[..., None, None] * K2
+
+
+def _body_frame(angle: float) -> Array:
+    """Rotation with columns (0, sX, cX), (0, -cX, sX), (1, 0, 0) (CONVENTIONS-internal.md body frames)."""
+    s, c = math.sin(angle), math.cos(angle)
+    return np.array([[0.0, 0.0, 1.0], [s, -c, 0.0], [c, s, 0.0]])
+
+
+def _to_pin_inertia(body: BodyInertia, R_link_body: Array) -> pin.Inertia:
+    """A body's inertia (DESIGN body frame) expressed in its link frame: com' = R com, I' = R I R^T."""
+    com = R_link_body @ body.com
+    inertia = R_link_body @ body.inertia @ R_link_body.T
+    return pin.Inertia(float(body.mass), com, 0.5 * (inertia + inertia.T))
+
+
+class _Geometry:
+    """Axis vectors of a design's legs (no mass properties; cheap): v0, w*, w_ref [leg coordinates], eps."""
+
+    __slots__ = ("v0", "w_leg", "w_ref", "eps")
+
+    def __init__(self, design: Design) -> None:
+        a1, a2, b = design.alpha1, design.alpha2, design.beta
+        self.eps = a1 + a2 + b - math.pi
+        self.v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
+        self.w_leg = np.array([0.0, math.sin(b), math.cos(b)])
+        self.w_ref = np.array([0.0, math.sin(math.pi - a1 - a2), math.cos(math.pi - a1 - a2)])
+
+
+@dataclass(frozen=True)
+class _TreeParameters:
+    """Design-dependent numbers of the tree (joint placements, axes, inertias, frame placements)."""
+
+    theta_placement: tuple[pin.SE3, pin.SE3, pin.SE3]
+    xi_placement: pin.SE3
+    v0: Array
+    w_leg: Array
+    w_ref: Array
+    eps: float
+    slider: pin.Inertia
+    distal: pin.Inertia
+    platform: pin.Inertia
+    closure_platform: tuple[pin.SE3, pin.SE3]
+    closure_stub: pin.SE3
+
+    @classmethod
+    def of(cls, design: Design) -> _TreeParameters:
+        a1, a2, b = design.alpha1, design.alpha2, design.beta
+        eps = a1 + a2 + b - math.pi
+        v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
+        w_leg = np.array([0.0, math.sin(b), math.cos(b)])
+        w_ref = np.array([0.0, math.sin(math.pi - a1 - a2), math.cos(math.pi - a1 - a2)])
+        mp = mass_properties(design)
+        h = design.R * math.cos(b)
+        return cls(
+            theta_placement=tuple(pin.SE3(rot_z(float(e)), np.zeros(3)) for e in ETA),  # type: ignore[arg-type]
+            xi_placement=pin.SE3(rot_x(eps), np.zeros(3)),
+            v0=v0,
+            w_leg=w_leg,
+            w_ref=w_ref,
+            eps=eps,
+            slider=_to_pin_inertia(mp.slider, _body_frame(math.pi - a1 / 2.0)),
+            distal=_to_pin_inertia(mp.distal, _body_frame(math.pi - a1 - a2 / 2.0)),
+            platform=_to_pin_inertia(mp.platform, np.eye(3)),
+            closure_platform=tuple(  # type: ignore[arg-type]
+                pin.SE3(rot_z(float(e)), np.array([0.0, 0.0, h])) for e in ETA[1:]
+            ),
+            closure_stub=pin.SE3(np.eye(3), np.array([0.0, 0.0, h])),
+        )
+
+
+@dataclass(frozen=True)
+class ClosureResidual:
+    """Loop-closure error of n configurations (legs 2 and 3 welded to the platform).
+
+    Attributes:
+        position: (n, 2) distance between ``closure{i}_stub`` and ``closure{i}_platform`` [m].
+        rotation: (n, 2) angle of their relative rotation [rad].
+    """
+
+    position: Array
+    rotation: Array
+
+    @property
+    def max_position(self) -> float:
+        """Largest position error [m]."""
+        return float(np.max(self.position)) if self.position.size else 0.0
+
+    @property
+    def max_rotation(self) -> float:
+        """Largest rotation error [rad]."""
+        return float(np.max(self.rotation)) if self.rotation.size else 0.0
+
+
+def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array) -> Array:
+    """Joint rates [theta_dot, psi_dot, xi_dot] of each leg from the platform and input rates.
+
+    Solves psi_dot v + xi_dot w = omega - theta_dot u (Eq. 13) with a = v x w:
+    psi_dot = ((r x w) . a) / |a|^2, xi_dot = ((v x r) . a) / |a|^2, r = omega - theta_dot u. Unlike
+    :func:`spm_pin.kinematics.leg_joint_rates` this stays finite at a serial singularity (b_i = 0).
+    v, w: (n, 3, 3); omega: (n, 3) [rad/s]; theta_dot: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
+    """
+    r = omega[:, None, :] - theta_dot[..., None] * U_AXES
+    a = np.cross(v, w)
+    a2 = np.einsum("nli,nli->nl", a, a)
+    psi_dot = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
+    xi_dot = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
+    return np.stack([theta_dot, psi_dot, xi_dot], axis=-1)
+
+
+def leg_accelerations_given_inputs(
+    v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array, theta_ddot: Array
+) -> Array:
+    """Joint accelerations of each leg from the platform and input accelerations (differentiated Eq. 13).
+
+    omega_dot = theta_ddot u + psi_ddot v + xi_ddot w + psi_dot theta_dot (u x v) + xi_dot (omega x w),
+    solved for (psi_ddot, xi_ddot) as in :func:`leg_rates_given_inputs`.
+    v, w: (n, 3, 3); omega, omega_dot, theta_ddot: (n, 3); rates: (n, 3, 3) -> (n, 3, 3) [rad/s^2].
+    """
+    bias = rates[..., 1:2] * rates[..., 0:1] * np.cross(U_AXES, v) + rates[..., 2:3] * np.cross(omega[:, None, :], w)
+    r = omega_dot[:, None, :] - bias - theta_ddot[..., None] * U_AXES
+    a = np.cross(v, w)
+    a2 = np.einsum("nli,nli->nl", a, a)
+    psi_dd = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
+    xi_dd = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
+    return np.stack([theta_ddot, psi_dd, xi_dd], axis=-1)
+
+
+def admissible_velocity_map(v: Array, w: Array) -> tuple[Array, Array]:
+    """Per-leg joint rates for unit input rates, and omega per unit input rate.
+
+    omega = A^-1 B theta_dot (Eq. 6); for theta_dot = e_k the rates of leg i follow from
+    :func:`leg_rates_given_inputs`. v, w: (n, 3, 3).
+
+    Returns:
+        rates: (n, 3 legs, 3 joints, 3 inputs) d(joint rate)/d(theta_dot_k).
+        Jinv: (n, 3, 3) J^-1 = A^-1 B, d omega / d theta_dot.
+    """
+    A, b = jacobians(v, w)
+    Jinv = np.linalg.solve(A, b[..., None] * np.eye(3))  # A^-1 B, B = diag(b) (Eq. 6)
+    n = v.shape[0]
+    eye = np.eye(3)
+    # r[n, leg, k, :] = omega_k - delta_{leg,k} u
+    omega_k = np.swapaxes(Jinv, 1, 2)  # (n, k, xyz)
+    r = omega_k[:, None, :, :] - eye[None, :, :, None] * U_AXES[None, :, None, :]
+    a = np.cross(v, w)  # (n, leg, xyz)
+    a2 = np.einsum("nli,nli->nl", a, a)
+    psi = np.einsum("nlki,nli->nlk", np.cross(r, w[:, :, None, :]), a) / a2[..., None]
+    xi = np.einsum("nlki,nli->nlk", np.cross(v[:, :, None, :], r), a) / a2[..., None]
+    theta = np.broadcast_to(eye, (n, 3, 3))
+    return np.stack([theta, psi, xi], axis=2).astype(np.float64), np.asarray(Jinv, dtype=np.float64)
+
+
+def _stub_inertia() -> pin.Inertia:
+    """The negligible inertia of a stub body (COM at O), the same as in the URDF template."""
+    return pin.Inertia(STUB_MASS, np.zeros(3), STUB_INERTIA * np.eye(3))
+
+
+class SpmModel:
+    """The SPM as a Pinocchio tree plus two CONTACT_6D loop closures.
+
+    Build once (:meth:`build` or :meth:`from_urdf`) and call :meth:`update` for a new design: it rewrites
+    joint placements, joint axes, inertias, frame and constraint placements in place (a fraction of a ms).
+
+    Attributes:
+        design: the current design.
+        model: the ``pin.Model`` (nq = nv = 9).
+        data: a ``pin.Data`` of it (recreated by :meth:`update`).
+        constraint_models: ``StdVec_RigidConstraintModel`` of the closures of legs 2 and 3.
+        constraint_datas: their datas.
+        joint_ids: (3, 3) joint ids [leg, kind].
+        idx_q, idx_v: (3, 3) configuration / velocity indices [leg, kind].
+        platform_joint: id of ``leg1_xi`` (carries the platform).
+        platform_frame: frame id of ``platform``.
+    """
+
+    def __init__(self, model: pin.Model, design: Design) -> None:
+        self.model = model
+        self.design = design
+        self.joint_ids = np.array(
+            [[model.getJointId(joint_name(i, k)) for k in JOINT_KINDS] for i in range(3)], dtype=int
+        )
+        if np.any(self.joint_ids >= model.njoints):
+            raise ValueError("the model lacks some of the joints leg{i}_{theta,psi,xi}")
+        self.idx_q = np.array([[model.joints[int(j)].idx_q for j in row] for row in self.joint_ids], dtype=int)
+        self.idx_v = np.array([[model.joints[int(j)].idx_v for j in row] for row in self.joint_ids], dtype=int)
+        self.actuated_v = self.idx_v[:, 0].copy()
+        self.passive_v = np.setdiff1d(np.arange(model.nv), self.actuated_v)
+        self.platform_joint = int(self.joint_ids[0, 2])
+        self.platform_frame = model.getFrameId("platform")
+        self.closure_frames = [
+            (model.getFrameId(f"closure{i}_stub"), model.getFrameId(f"closure{i}_platform")) for i in (2, 3)
+        ]
+        self.constraint_models = pin.StdVec_RigidConstraintModel()
+        for leg, (f_stub, f_plat) in zip((1, 2), self.closure_frames, strict=True):
+            fs, fp = model.frames[f_stub], model.frames[f_plat]
+            if fs.parentJoint != self.joint_ids[leg, 2] or fp.parentJoint != self.platform_joint:
+                raise ValueError(f"closure frames of leg {leg + 1} are not on leg{leg + 1}_xi and the platform")
+            cm = pin.RigidConstraintModel(
+                pin.ContactType.CONTACT_6D,
+                model,
+                int(fs.parentJoint),
+                fs.placement,
+                int(fp.parentJoint),
+                fp.placement,
+                pin.ReferenceFrame.LOCAL,
+            )
+            cm.name = f"closure{leg + 1}"
+            self.constraint_models.append(cm)
+        self._baumgarte = DEFAULT_BAUMGARTE
+        self._pool: pin.ModelPool | None = None
+        self._refresh_datas()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def build(cls, design: Design) -> SpmModel:
+        """Build the tree programmatically (``pin.Model.addJoint`` / ``appendBodyToJoint`` / ``addFrame``)."""
+        p = _TreeParameters.of(design)
+        model = pin.Model()
+        model.name = "spm"
+        model.addFrame(pin.Frame("base", 0, 0, pin.SE3.Identity(), pin.FrameType.BODY))
+        for i in range(3):
+            parent = 0
+            for kind, placement, joint, body, child in (
+                (
+                    "theta",
+                    p.theta_placement[i],
+                    pin.JointModelRevoluteUnaligned(0.0, 0.0, -1.0),
+                    p.slider,
+                    f"leg{i + 1}_slider",
+                ),
+                (
+                    "psi",
+                    pin.SE3.Identity(),
+                    pin.JointModelRevoluteUnaligned(p.v0),
+                    p.distal,
+                    f"leg{i + 1}_distal",
+                ),
+                (
+                    "xi",
+                    p.xi_placement,
+                    pin.JointModelRevoluteUnaligned(p.w_leg),
+                    p.platform if i == 0 else _stub_inertia(),
+                    "platform" if i == 0 else f"leg{i + 1}_stub",
+                ),
+            ):
+                name = joint_name(i, kind)
+                jid = model.addJoint(parent, joint, placement, name)
+                model.addJointFrame(jid)
+                model.appendBodyToJoint(jid, body, pin.SE3.Identity())
+                model.addBodyFrame(child, jid, pin.SE3.Identity(), -1)
+                parent = jid
+        plat = model.getJointId("leg1_xi")
+        for k, i in enumerate((2, 3)):
+            model.addFrame(
+                pin.Frame(
+                    f"closure{i}_platform",
+                    plat,
+                    model.getFrameId("platform"),
+                    p.closure_platform[k],
+                    pin.FrameType.OP_FRAME,
+                )
+            )
+            stub = model.getJointId(f"leg{i}_xi")
+            model.addFrame(
+                pin.Frame(
+                    f"closure{i}_stub",
+                    stub,
+                    model.getFrameId(f"leg{i}_stub"),
+                    p.closure_stub,
+                    pin.FrameType.OP_FRAME,
+                )
+            )
+        return cls(model, design)
+
+    @classmethod
+    def from_urdf(cls, design: Design) -> SpmModel:
+        """Build the model from the URDF of ``spm_pin.urdf.urdf_string(design)`` (``pin.buildModelFromXML``).
+
+        Raises:
+            ImportError: while ``spm_pin.urdf`` does not exist.
+        """
+        from .urdf import urdf_string  # deferred: xacro is slow to import
+
+        model = pin.buildModelFromXML(urdf_string(design))
+        return cls(model, design)
+
+    def update(self, design: Design) -> SpmModel:
+        """Rewrite the model in place for ``design`` (same tree): joint placements and axes, inertias, the
+        closure frames and constraint placements; datas are recreated. Returns ``self``."""
+        p = _TreeParameters.of(design)
+        m = self.model
+        for i in range(3):
+            jt, jp, jx = (int(j) for j in self.joint_ids[i])
+            m.jointPlacements[jt] = p.theta_placement[i]
+            m.jointPlacements[jp] = pin.SE3.Identity()
+            m.jointPlacements[jx] = p.xi_placement
+            for jid, axis in ((jp, p.v0), (jx, p.w_leg)):
+                old = m.joints[jid]
+                new = pin.JointModelRevoluteUnaligned(axis)
+                new.setIndexes(jid, old.idx_q, old.idx_v)
+                m.joints[jid] = new
+            m.inertias[jt] = p.slider
+            m.inertias[jp] = p.distal
+            m.inertias[jx] = p.platform if i == 0 else _stub_inertia()
+        for k, (f_stub, f_plat) in enumerate(self.closure_frames):
+            m.frames[f_plat].placement = p.closure_platform[k]
+            m.frames[f_stub].placement = p.closure_stub
+            cm = self.constraint_models[k]
+            cm.joint1_placement = p.closure_stub
+            cm.joint2_placement = p.closure_platform[k]
+        self.design = design
+        self._refresh_datas()
+        return self
+
+    def _refresh_datas(self) -> None:
+        self.data = self.model.createData()
+        # Forward-dynamics copy: the platform inertia split in thirds over leg1_xi (platform) and the two
+        # stubs (rotated into the stub frames Q Rz(eta_i)). Exact for the closed mechanism (the welded
+        # bodies move together) and it makes the tree's mass matrix positive definite, which
+        # constraintDynamics needs: with massless stubs M has a zero diagonal entry and it returns NaN.
+        self.fd_model = pin.Model(self.model)
+        plat = self.model.inertias[self.platform_joint]
+        third = pin.Inertia(plat.mass / 3.0, plat.lever.copy(), plat.inertia / 3.0)
+        self.fd_model.inertias[self.platform_joint] = third
+        for leg, eta in ((1, ETA[1]), (2, ETA[2])):
+            stub = int(self.joint_ids[leg, 2])  # negligible stub inertia (inertia.STUB_MASS) plus a third
+            self.fd_model.inertias[stub] = self.model.inertias[stub] + pin.SE3(rot_z(-float(eta)), np.zeros(3)).act(
+                third
+            )
+        self.fd_data = self.fd_model.createData()
+        kp, kd = self._baumgarte
+        for cm in self.constraint_models:
+            cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(kp, kd))
+        self.constraint_datas = pin.StdVec_RigidConstraintData()
+        for cm in self.constraint_models:
+            self.constraint_datas.append(cm.createData())
+        pin.initConstraintDynamics(self.model, self.data, self.constraint_models, self.constraint_datas)
+        self.fd_constraint_datas = pin.StdVec_RigidConstraintData()
+        for cm in self.constraint_models:
+            self.fd_constraint_datas.append(cm.createData())
+        pin.initConstraintDynamics(self.fd_model, self.fd_data, self.constraint_models, self.fd_constraint_datas)
+        self._pool = None
+
+    def set_baumgarte(self, kp: float, kd: float) -> None:
+        """Baumgarte gains of the closures (Kp [1/s^2], Kd [1/s]) used by :meth:`forward_dynamics`."""
+        self._baumgarte = (float(kp), float(kd))
+        self._refresh_datas()
+
+    def pool(self, size: int = 2) -> pin.ModelPool:
+        """A ``pin.ModelPool`` of the current model (rebuilt after :meth:`update`), at least ``size`` datas."""
+        if self._pool is None or self._pool.size() < size:
+            self._pool = pin.ModelPool(self.model, size)
+        return self._pool
+
+    # ------------------------------------------------------------------ mechanism state -> (q, v, a)
+    def _legs(self, Q: Array, theta_in: Array) -> tuple[Array, Array]:
+        return v_axes(self.design, theta_in), w_axes(self.design, Q)
+
+    def _scatter(self, per_leg: Array) -> Array:
+        """(n, 3 legs, 3 joints) -> (n, nv), by joint index."""
+        out = np.zeros((per_leg.shape[0], self.model.nv))
+        out[:, self.idx_v] = per_leg
+        return out
+
+    def joint_angles(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
+        """Joint angles [theta_i, psi_i, xi_i] per leg of the assembled mechanism (CONVENTIONS-internal.md).
+
+        psi_i = signed angle about v0 from w_ref to Rz(theta_i - eta_i) w_i;
+        Rot(w*, xi_i) = Rx(-eps) D_i^T Q Rz(eta_i), D_i = Rz(eta_i - theta_i) Rot(v0, psi_i).
+        Q: (n, 3, 3); theta_in: (n, 3) [rad] -> (n, 3 legs, 3 joints) [rad].
+        """
+        Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
+        th = np.asarray(theta_in, dtype=float).reshape(-1, 3)
+        p = _Geometry(self.design)
+        w = w_axes(self.design, Q)  # (n, leg, xyz)
+        S = _rot_z_batch(ETA - th)  # slider frames (n, leg, 3, 3)
+        w_loc = np.einsum("nlji,nlj->nli", S, w)  # S^T w
+        v0, w_ref = p.v0, p.w_ref
+        cross = np.cross(w_ref, w_loc)
+        num = cross @ v0
+        den = w_loc @ w_ref - (v0 @ w_ref) * (w_loc @ v0)
+        psi = np.arctan2(num, den)
+        D = S @ _rodrigues_batch(v0, psi)  # distal frames
+        Rz_eta = _rot_z_batch(ETA)
+        Rxi = rot_x(-p.eps) @ np.swapaxes(D, -1, -2) @ Q[:, None] @ Rz_eta  # (n, leg, 3, 3)
+        vee = 0.5 * np.stack(
+            [
+                Rxi[..., 2, 1] - Rxi[..., 1, 2],
+                Rxi[..., 0, 2] - Rxi[..., 2, 0],
+                Rxi[..., 1, 0] - Rxi[..., 0, 1],
+            ],
+            axis=-1,
+        )
+        xi = np.arctan2(vee @ p.w_leg, 0.5 * (np.trace(Rxi, axis1=-2, axis2=-1) - 1.0))
+        return np.stack([th, psi, xi], axis=-1)
+
+    def configuration(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
+        """Pinocchio configurations of mechanism states. Q: (n, 3, 3); theta_in: (n, 3) [rad] -> (n, nq)."""
+        ang = self.joint_angles(Q, theta_in)
+        q = np.zeros((ang.shape[0], self.model.nq))
+        q[:, self.idx_q] = ang
+        return q
+
+    def velocity(self, Q: ArrayLike, theta_in: ArrayLike, omega: ArrayLike, theta_dot: ArrayLike) -> Array:
+        """Pinocchio joint velocities (n, nv) [rad/s] from omega (n, 3) and theta_dot (n, 3) (Eq. 13)."""
+        v, w = self._legs(np.asarray(Q).reshape(-1, 3, 3), np.asarray(theta_in).reshape(-1, 3))
+        rates = leg_rates_given_inputs(
+            v, w, np.asarray(omega, float).reshape(-1, 3), np.asarray(theta_dot, float).reshape(-1, 3)
+        )
+        return self._scatter(rates)
+
+    def acceleration(
+        self,
+        Q: ArrayLike,
+        theta_in: ArrayLike,
+        omega: ArrayLike,
+        omega_dot: ArrayLike,
+        theta_dot: ArrayLike,
+        theta_ddot: ArrayLike,
+    ) -> Array:
+        """Pinocchio joint accelerations (n, nv) [rad/s^2] (differentiated Eq. 13)."""
+        Q = np.asarray(Q, float).reshape(-1, 3, 3)
+        v, w = self._legs(Q, np.asarray(theta_in).reshape(-1, 3))
+        om = np.asarray(omega, float).reshape(-1, 3)
+        rates = leg_rates_given_inputs(v, w, om, np.asarray(theta_dot, float).reshape(-1, 3))
+        acc = leg_accelerations_given_inputs(
+            v,
+            w,
+            om,
+            np.asarray(omega_dot, float).reshape(-1, 3),
+            rates,
+            np.asarray(theta_ddot, float).reshape(-1, 3),
+        )
+        return self._scatter(acc)
+
+    def admissible_map(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
+        """G (n, nv, 3): all joint rates = G theta_dot on the constraint manifold (null space of J_c)."""
+        v, w = self._legs(np.asarray(Q, float).reshape(-1, 3, 3), np.asarray(theta_in, float).reshape(-1, 3))
+        rates, _ = admissible_velocity_map(v, w)
+        G = np.zeros((v.shape[0], self.model.nv, 3))
+        G[:, self.idx_v, :] = rates
+        return G
+
+    def state_from_q(self, q: ArrayLike) -> tuple[Array, Array]:
+        """Platform orientation Q (3, 3) and inputs theta_in (3,) of one Pinocchio configuration (leg 1 FK)."""
+        q = np.asarray(q, dtype=float)
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self.platform_frame].rotation.copy(), q[self.idx_q[:, 0]].copy()
+
+    # ------------------------------------------------------------------ constraints
+    def constraint_jacobian(self, q: ArrayLike) -> Array:
+        """The closures' Jacobian J_c (12, nv) at q (LOCAL, CONTACT_6D rows: 6 per closed leg)."""
+        q = np.asarray(q, dtype=float)
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.computeJointJacobians(self.model, self.data, q)
+        for cm, cd in zip(self.constraint_models, self.constraint_datas, strict=True):
+            cm.calc(self.model, self.data, cd)
+        return pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+
+    def closure_residual(self, q: ArrayLike) -> ClosureResidual:
+        """Distance and relative rotation angle between the closure frames for configurations (n, nq)."""
+        qs = np.atleast_2d(np.asarray(q, dtype=float))
+        pos = np.empty((qs.shape[0], 2))
+        rot = np.empty((qs.shape[0], 2))
+        for k, qk in enumerate(qs):
+            pin.framesForwardKinematics(self.model, self.data, qk)
+            for c, (f_stub, f_plat) in enumerate(self.closure_frames):
+                rel = self.data.oMf[f_stub].actInv(self.data.oMf[f_plat])
+                pos[k, c] = np.linalg.norm(rel.translation)
+                rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
+        return ClosureResidual(pos, rot)
+
+    def forward_dynamics(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        tau: ArrayLike,
+        proximal: tuple[float, float, int] = DEFAULT_PROXIMAL,
+    ) -> Array:
+        """Closed-loop joint accelerations (nv,) [rad/s^2] for joint torques tau (nv,) (``constraintDynamics``).
+
+        The closure rows are redundant, so the proximal settings need mu > 0 (DESIGN.md section 3); the
+        Baumgarte gains of :meth:`set_baumgarte` stabilise the drift. Runs on :attr:`fd_model` (platform
+        inertia split over the platform and the two stubs, see :meth:`_refresh_datas`); multipliers in
+        ``self.fd_data.lambda_c``.
+        """
+        prox = pin.ProximalSettings(proximal[0], proximal[1], int(proximal[2]))
+        return pin.constraintDynamics(
+            self.fd_model,
+            self.fd_data,
+            np.asarray(q, float),
+            np.asarray(v, float),
+            np.asarray(tau, float),
+            self.constraint_models,
+            self.fd_constraint_datas,
+            prox,
+        ).copy()

@@ -1,0 +1,111 @@
+"""Tests of ``spm-pin simulate``: outputs, their format, errors, singularity handling."""
+
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spm_pin.cli import main
+from spm_pin.commands.simulate import CSV_HEADER
+
+STUDY = Path(__file__).resolve().parent.parent / "studies" / "wu2014-validation.toml"
+
+
+def _config(tmp_path: Path, **simulation: object) -> Path:
+    """The study file with [simulation] keys replaced or added."""
+    lines = STUDY.read_text().splitlines()
+    out = []
+    for line in lines:
+        key = line.split("=")[0].strip()
+        if key in simulation:
+            continue
+        out.append(line)
+    for key, val in simulation.items():
+        out.append(f"{key} = {json.dumps(val)}")
+    path = tmp_path / "cfg.toml"
+    path.write_text("\n".join(out) + "\n")
+    return path
+
+
+def _read_csv(path: Path) -> tuple[str, np.ndarray]:
+    text = path.read_text()
+    header = text.splitlines()[0]
+    return header, np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+def _assert_png(path: Path) -> None:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    length, kind = struct.unpack(">I4s", data[8:16])
+    assert kind == b"IHDR" and length == 13
+    width, height = struct.unpack(">II", data[16:24])
+    assert width > 100 and height > 100
+    assert data[-8:-4] == b"IEND"
+
+
+def test_simulate_study_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["simulate", str(STUDY), "--out", str(out)]) == 0
+    header, table = _read_csv(out / "trajectory.csv")
+    assert header == CSV_HEADER == "t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3"
+    assert table.shape == (341, 10)  # 0.17 s / 0.5 ms + 1
+    np.testing.assert_allclose(table[:, 0], 0.0005 * np.arange(341), atol=1e-12)
+    np.testing.assert_allclose(table[0, 4:7], [0.0, np.pi / 6, 0.0], atol=1e-9)
+    # constant input speeds (rad/s)
+    np.testing.assert_allclose(
+        np.diff(table[:, 1:4], axis=0) / 0.0005, np.tile([-6.0, -5.0, -7.0], (340, 1)), atol=1e-5
+    )
+    assert np.all(np.isfinite(table))
+    assert np.max(np.abs(table[:, 7:])) < 1.0  # N m, small machine (Table 2 masses, m = 0.1 N m)
+    _assert_png(out / "motion.png")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["serial_singularities"] == [] and summary["parallel_singularity"] is None
+    assert summary["closure_residual"]["rotation_rad"] < 1e-10
+    assert sorted(p.name for p in out.iterdir()) == ["motion.png", "summary.json", "trajectory.csv"]
+
+
+def test_simulate_through_serial_singularity(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["simulate", str(_config(tmp_path, duration=0.3)), "--out", str(out)]) == 0
+    assert "leg 2 changes working mode +1 -> -1 at t = 0.21" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    (ev,) = summary["serial_singularities"]
+    assert ev["leg"] == 2 and ev["time"] == pytest.approx(0.214, abs=5e-3)
+    _, table = _read_csv(out / "trajectory.csv")
+    # the platform angles stay smooth through the singularity (no jump)
+    d2 = np.diff(table[:, 4:7], n=2, axis=0)
+    assert np.max(np.abs(d2)) < 1e-4
+
+
+def test_simulate_parallel_singularity_error_and_truncate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["simulate", str(_config(tmp_path, duration=1.0)), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "parallel singularity at t = 0.86" in err
+    assert not out.exists()
+    cfg = _config(tmp_path, duration=1.0, on_singularity="truncate")
+    assert main(["simulate", str(cfg), "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["parallel_singularity"]["time"] == pytest.approx(0.86, abs=0.01)
+    assert summary["t_end"] < summary["parallel_singularity"]["time"]
+
+
+def test_simulate_unreachable_start(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    cfg = _config(tmp_path, orientation0=[0.0, 90.0, 0.0])
+    assert main(["simulate", str(cfg), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "unreachable" in err
+    assert not out.exists()
+
+
+def test_simulate_bad_settings(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    for key, val in (("dt", 0.0), ("duration", -0.1), ("speeed", 1.0)):
+        assert main(["simulate", str(_config(tmp_path, **{key: val})), "--out", str(out)]) == 2
+        assert f"simulation.{key}" in capsys.readouterr().err
+    assert not out.exists()
