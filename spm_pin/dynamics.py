@@ -59,6 +59,8 @@ __all__ = [
     "SimulationSettings",
     "ValidationResult",
     "validation_motion",
+    "ReplayResult",
+    "replay_forward",
 ]
 
 log = logging.getLogger(__name__)
@@ -366,6 +368,7 @@ class ForwardResult:
         tau: (n, 3) applied actuator torques [N m] (feed-forward + PD).
         tau_pd: (n, 3) the PD part [N m].
         drift_position: (n,) max closure position error [m]; drift_rotation: (n,) rotation error [rad].
+        diverged_at: time [s] at which the state stopped being finite (the run is cut there), or None.
     """
 
     t: Array
@@ -377,6 +380,7 @@ class ForwardResult:
     tau_pd: Array
     drift_position: Array
     drift_rotation: Array
+    diverged_at: float | None = None
 
     @property
     def max_drift(self) -> tuple[float, float]:
@@ -440,8 +444,14 @@ def simulate_forward(
     Vs = np.empty((n_steps + 1, model.nv))
     taus = np.empty((n_steps + 1, 3))
     pds = np.empty((n_steps + 1, 3))
+    diverged_at = None
     for k in range(n_steps + 1):
         t = ts[k]
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            diverged_at = float(t)
+            log.warning("forward dynamics diverged at t = %.4f s (unstable open-loop replay? use a PD)", t)
+            ts, Qs, Vs, taus, pds = ts[:k], Qs[:k], Vs[:k], taus[:k], pds[:k]
+            break
         Qs[k], Vs[k] = q, v
         taus[k], pds[k] = actuator(t, q, v)
         if k == n_steps:
@@ -457,11 +467,20 @@ def simulate_forward(
         q = pin.integrate(model, q, h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4))
         v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
     res = spm.closure_residual(Qs)
-    Rs = np.empty((n_steps + 1, 3, 3))
+    Rs = np.empty((len(Qs), 3, 3))
     for k, qk in enumerate(Qs):
         Rs[k] = spm.state_from_q(qk)[0]
     return ForwardResult(
-        ts, Qs, Vs, Qs[:, act].copy(), Rs, taus, pds, res.position.max(axis=1), res.rotation.max(axis=1)
+        ts,
+        Qs,
+        Vs,
+        Qs[:, act].copy(),
+        Rs,
+        taus,
+        pds,
+        res.position.max(axis=1),
+        res.rotation.max(axis=1),
+        diverged_at,
     )
 
 
@@ -579,3 +598,82 @@ def validation_motion(design: Design, settings: SimulationSettings) -> Validatio
     A, b = jacobians(v, w)
     det_a = np.linalg.det(A / np.linalg.norm(A, axis=-1, keepdims=True))
     return ValidationResult(traj, torques, events, parallel, b, det_a)
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    """Forward dynamics driven by inverse-dynamics torques, compared with the prescribed motion.
+
+    Attributes:
+        forward: the integrated motion (:class:`ForwardResult`).
+        input_error: (n,) max over legs of |theta_fd - theta_ref| [rad].
+        orientation_error: (n,) rotation angle between the simulated and prescribed platform [rad].
+        pd_gains: (Kp [N m/rad], Kd [N m s/rad]) of the input PD ((0, 0): open loop).
+    """
+
+    forward: ForwardResult
+    input_error: Array
+    orientation_error: Array
+    pd_gains: tuple[float, float]
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready figures: errors, closure drift, PD share."""
+        pos, rot = self.forward.max_drift
+        return {
+            "pd_gains": list(self.pd_gains),
+            "max_input_error_rad": float(np.max(self.input_error)),
+            "max_orientation_error_rad": float(np.max(self.orientation_error)),
+            "max_closure_drift_m": pos,
+            "max_closure_drift_rad": rot,
+            "pd_share": self.forward.pd_share,
+            "samples": len(self.forward.t),
+            "diverged_at_s": self.forward.diverged_at,
+        }
+
+
+def replay_forward(
+    design: Design,
+    trajectory: Trajectory,
+    torques: TorqueResult,
+    external_moment: ArrayLike = (0.0, 0.0, 0.0),
+    pd_gains: tuple[float, float] = (0.0, 0.0),
+    substeps: int = 1,
+) -> ReplayResult:
+    """Integrate the closed-loop forward dynamics (``pin.constraintDynamics``, RK4) from the first state of
+    ``trajectory``, driven by its inverse-dynamics torques ``torques.tau`` (linearly interpolated in time)
+    and the external moment, optionally with a PD on the inputs tracking the prescribed inputs.
+
+    DESIGN.md 3b: replaying the torques open loop is unstable over long horizons (the constant moment acts
+    as a negative stiffness), so compare on short horizons or with a small PD whose share is reported.
+
+    Args:
+        trajectory: the prescribed motion (uniform time samples).
+        torques: its inverse dynamics (``tau`` includes the external moment).
+        substeps: integration steps per sample interval.
+    """
+    spm = cached_model(design)
+    t = trajectory.t
+    dt = float(t[1] - t[0]) / substeps
+    q0 = spm.configuration(trajectory.Q[:1], trajectory.theta_in[:1])[0]
+    v0 = spm.velocity(trajectory.Q[:1], trajectory.theta_in[:1], trajectory.omega[:1], trajectory.theta_dot[:1])[0]
+    tau = torques.tau
+
+    def torque(tk: float) -> Array:
+        return np.array([np.interp(tk, t, tau[:, j]) for j in range(3)])
+
+    def reference(tk: float) -> tuple[Array, Array]:
+        th = np.array([np.interp(tk, t, trajectory.theta_in[:, j]) for j in range(3)])
+        thd = np.array([np.interp(tk, t, trajectory.theta_dot[:, j]) for j in range(3)])
+        return th, thd
+
+    n_steps = (len(t) - 1) * substeps
+    fwd = simulate_forward(
+        spm, q0, v0, dt, n_steps, torque, external_moment, reference if any(pd_gains) else None, pd_gains, float(t[0])
+    )
+    sl = slice(None, None, substeps)
+    n_ok = len(fwd.theta_in[sl])
+    d_in = fwd.theta_in[sl] - trajectory.theta_in[:n_ok]
+    input_error = np.max(np.abs((d_in + np.pi) % (2.0 * np.pi) - np.pi), axis=1)
+    rel = np.einsum("nji,njk->nik", fwd.Q[sl], trajectory.Q[:n_ok])
+    orientation_error = np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
+    return ReplayResult(fwd, input_error, orientation_error, (float(pd_gains[0]), float(pd_gains[1])))

@@ -109,3 +109,45 @@ def test_simulate_bad_settings(tmp_path: Path, capsys: pytest.CaptureFixture[str
         assert main(["simulate", str(_config(tmp_path, **{key: val})), "--out", str(out)]) == 2
         assert f"simulation.{key}" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_simulate_forward_replay_reproduces_the_validation_motion(tmp_path: Path) -> None:
+    """--forward integrates constraintDynamics with the inverse-dynamics torques (open loop, 0.17 s):
+    the simulated inputs must follow the prescribed constant speeds and the loops stay closed."""
+    out = tmp_path / "fwd"
+    assert main(["simulate", str(STUDY), "--out", str(out), "--forward"]) == 0
+    info = json.loads((out / "summary.json").read_text())["forward"]
+    assert info["diverged_at_s"] is None
+    assert info["max_input_error_rad"] < 1e-4
+    assert info["max_orientation_error_rad"] < 1e-4
+    assert info["max_closure_drift_m"] < 1e-9 and info["max_closure_drift_rad"] < 1e-8
+    header, fwd = _read_csv(out / "forward.csv")
+    _, ref = _read_csv(out / "trajectory.csv")
+    assert header == CSV_HEADER and fwd.shape == ref.shape
+    np.testing.assert_allclose(fwd[:, 1:4], ref[:, 1:4], atol=1e-4)  # inputs from the dynamics, not prescribed
+
+
+def test_simulate_eq30_trajectory_of_a_design_given_by_flags(tmp_path: Path) -> None:
+    out = tmp_path / "eq30"
+    flags = ["--alpha1", "47.2", "--alpha2", "91.7", "--beta", "88.4", "--a", "0.012", "--R", "0.1659"]
+    assert main(["simulate", *flags, "--trajectory", "2", "--samples", "101", "--out", str(out)]) == 0
+    _, table = _read_csv(out / "trajectory.csv")
+    assert table.shape == (101, 10)
+    t = table[:, 0]
+    np.testing.assert_allclose(t, np.linspace(0.0, 2 * np.pi, 101), atol=1e-9)
+    np.testing.assert_allclose(table[:, 4], np.pi / 2 * np.cos(t), atol=1e-8)  # Eq. 30 (2): phi
+    np.testing.assert_allclose(table[:, 5], np.pi / 4, atol=1e-8)
+    info = json.loads((out / "summary.json").read_text())
+    assert info["external_moment_Nm"] == [5.0, 5.0, 5.0]
+    _assert_png(out / "motion.png")
+
+
+def test_simulate_validation_without_simulation_section_fails_cleanly(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "none"
+    flags = ["--alpha1", "47.2", "--alpha2", "91.7", "--beta", "88.4", "--a", "0.012", "--R", "0.1659"]
+    assert main(["simulate", *flags, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "simulation" in err
+    assert not out.exists()

@@ -1,8 +1,13 @@
-"""``spm-pin simulate CONFIG --out DIR``: the paper's validation motion (Sec. 5.1, Tables 1 and 2, Fig. 7).
+"""``spm-pin simulate CONFIG --out DIR [--trajectory validation|1|2] [--forward]``: simulate a design.
 
-Constant input speeds from an initial orientation ([simulation] section, see
-:class:`spm_pin.dynamics.SimulationSettings`), forward kinematics along time on one assembly branch,
-closed-loop inverse dynamics with the external moment. Writes, each file atomically:
+``validation`` (default): the paper's validation motion (Sec. 5.1, Tables 1 and 2, Fig. 7): constant input
+speeds from an initial orientation ([simulation] section, see :class:`spm_pin.dynamics.SimulationSettings`),
+forward kinematics along time on one assembly branch, closed-loop inverse dynamics with the external moment.
+``1`` / ``2``: the Eq. 30 trajectories over t in [0, 2 pi] s (``--samples``), external moment ``--moment``
+(default the paper's [5, 5, 5] N m). ``--forward`` also integrates the torque-driven closed-loop dynamics
+(``pin.constraintDynamics``) from the first state with the inverse-dynamics torques (optionally with a PD
+on the inputs, ``--pd KP KD``) and writes ``forward.csv`` and its tracking error and closure drift in
+``summary.json``. Writes, each file atomically:
 
 - ``DIR/trajectory.csv``: ``t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3`` (s, rad, N m; theta =
   tilt, tau = actuator torques including the external moment, Eq. 18);
@@ -24,25 +29,54 @@ from pathlib import Path
 import numpy as np
 
 from ..design import Design
-from ..dynamics import SimulationSettings, ValidationResult, cached_model, validation_motion
+from ..dynamics import (
+    ReplayResult,
+    SimulationSettings,
+    TorqueResult,
+    Trajectory,
+    ValidationResult,
+    cached_model,
+    eq30_trajectory,
+    inverse_dynamics,
+    replay_forward,
+    validation_motion,
+)
 from ._common import add_design_arguments, atomic_write, atomic_write_text, design_and_config
 
 NAME = "simulate"
-HELP = "validation motion of paper Sec. 5.1: constant input speeds -> platform motion and actuator torques"
+HELP = "simulate a design: the validation motion (Sec. 5.1) or an Eq. 30 trajectory, torques and forward dynamics"
 
 CSV_HEADER = "t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CONFIG (with [simulation]), the design flags and --out DIR."""
-    add_design_arguments(parser, config_required=True)
+    add_design_arguments(parser, config_required=False)
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
+    parser.add_argument(
+        "--trajectory",
+        choices=("validation", "1", "2"),
+        default="validation",
+        help="validation: constant input speeds of [simulation] (default); 1, 2: the Eq. 30 trajectories",
+    )
+    parser.add_argument("--samples", type=int, default=629, help="samples over [0, 2 pi] s for --trajectory 1|2")
+    parser.add_argument(
+        "--moment", type=float, nargs=3, metavar=("MX", "MY", "MZ"), help="external moment [N m], base frame"
+    )
+    parser.add_argument("--forward", action="store_true", help="also integrate the torque-driven forward dynamics")
+    parser.add_argument(
+        "--pd", type=float, nargs=2, metavar=("KP", "KD"), default=(0.0, 0.0), help="PD on the inputs for --forward"
+    )
 
 
 def csv_text(result: ValidationResult) -> str:
     """The trajectory table (header :data:`CSV_HEADER`), one row per sample."""
     tr = result.trajectory
-    table = np.column_stack([tr.t, tr.theta_in, tr.orientation, result.torques.tau])
+    return _table(tr.t, tr.theta_in, tr.orientation, result.torques.tau)
+
+
+def _table(t: np.ndarray, theta_in: np.ndarray, orientation: np.ndarray, tau: np.ndarray) -> str:
+    table = np.column_stack([t, theta_in, orientation, tau])
     buf = io.StringIO()
     np.savetxt(buf, table, delimiter=",", fmt="%.10g", header=CSV_HEADER, comments="")
     return buf.getvalue()
@@ -90,16 +124,68 @@ def summary(result: ValidationResult, design: Design) -> dict:
     }
 
 
+def _eq30_result(design: Design, which: int, samples: int, moment: tuple[float, ...]) -> ValidationResult:
+    """An Eq. 30 trajectory with its inverse dynamics, in the shape of a validation result."""
+    from ..errors import ConfigError
+    from ..kinematics import jacobians, v_axes, w_axes
+
+    if samples < 2:
+        raise ConfigError("--samples", f"must be >= 2, got {samples}")
+    traj: Trajectory = eq30_trajectory(design, which, samples)
+    torques: TorqueResult = inverse_dynamics(cached_model(design), traj, moment)
+    v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
+    A, b = jacobians(v, w)
+    det_a = np.linalg.det(A / np.linalg.norm(A, axis=-1, keepdims=True))
+    return ValidationResult(traj, torques, [], None, b, det_a)
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run the validation motion and write the outputs; returns 0."""
+    """Simulate and write the outputs; returns 0. Everything is computed before anything is written."""
     design, cfg = design_and_config(args)
-    settings = SimulationSettings.from_table(cfg.get("simulation", {}))
-    result = validation_motion(design, settings)  # errors are raised before anything is written
+    if args.trajectory == "validation":
+        if "simulation" not in cfg:
+            from ..errors import ConfigError
+
+            raise ConfigError("simulation", "the validation motion needs a [simulation] section (or --trajectory 1|2)")
+        settings = SimulationSettings.from_table(cfg["simulation"])
+        if args.moment is not None:
+            from dataclasses import replace
+
+            settings = replace(settings, external_moment=tuple(args.moment))
+        result = validation_motion(design, settings)
+        moment = settings.external_moment
+    else:
+        moment = tuple(args.moment) if args.moment is not None else (5.0, 5.0, 5.0)
+        result = _eq30_result(design, int(args.trajectory), args.samples, moment)
     info = summary(result, design)
+    info["trajectory"] = args.trajectory
+    info["external_moment_Nm"] = list(moment)
+    replay: ReplayResult | None = None
+    if args.forward:
+        replay = replay_forward(design, result.trajectory, result.torques, moment, tuple(args.pd))
+        info["forward"] = replay.summary()
     out: Path = args.out
     atomic_write_text(out / "trajectory.csv", csv_text(result))
+    if replay is not None:
+        f = replay.forward
+        from ..kinematics import orientation_angles
+
+        atomic_write_text(out / "forward.csv", _table(f.t, f.theta_in, orientation_angles(f.Q), f.tau))
     atomic_write(out / "motion.png", lambda p: write_plot(result, p))
     atomic_write_text(out / "summary.json", json.dumps(info, indent=2) + "\n")
+    if replay is not None:
+        fs = info["forward"]
+        print(
+            f"forward dynamics: max input error {fs['max_input_error_rad']:.2e} rad, platform error "
+            f"{fs['max_orientation_error_rad']:.2e} rad, closure drift {fs['max_closure_drift_m']:.1e} m / "
+            f"{fs['max_closure_drift_rad']:.1e} rad, PD share {fs['pd_share']:.1e}"
+        )
+        if fs["diverged_at_s"] is not None:
+            print(
+                f"forward dynamics diverged at t = {fs['diverged_at_s']:.4f} s (the open-loop replay is unstable: "
+                "the external moment acts as a negative stiffness); the figures cover the run up to there; "
+                "try --pd 50 2"
+            )
     for ev in result.serial_events:
         print(
             f"serial singularity: leg {ev['leg']} changes working mode {ev['from_mode']:+d} -> "
