@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 #: the xacro template
-TEMPLATE_PATH: Path = Path(__file__).resolve().parent.parent / "urdf_templates" / "spm.urdf.xacro"
+TEMPLATE_PATH: Path = Path(__file__).resolve().parent / "urdf_templates" / "spm.urdf.xacro"
 
 
 _LOCK = threading.Lock()

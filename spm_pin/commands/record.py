@@ -1,0 +1,100 @@
+"""``spm-pin record``: a self-contained HTML animation of a design along a trajectory (no browser needed).
+
+    spm-pin record CONFIG.toml --trajectory 1 --out anim.html
+    spm-pin record CONFIG.toml --trajectory validation --out val.html --png poster.png --frames frames/
+
+The HTML inlines meshcat's JavaScript and needs no network. ``--png`` and ``--frames`` render pictures with
+headless Chromium (Debian package ``chromium``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import add_design_arguments, design_and_config, finite_float
+
+NAME = "record"
+HELP = "record a self-contained HTML animation of a design along a trajectory (optionally PNGs)"
+
+
+def _positive(text: str) -> float:
+    val = finite_float(text)
+    if val <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0: {text!r}")
+    return val
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``record``."""
+    from ..viz import SCENARIOS
+
+    add_design_arguments(parser, config_required=True)
+    parser.add_argument(
+        "--trajectory",
+        required=True,
+        choices=SCENARIOS,
+        help="Eq. 30 trajectory 1 or 2 (one period, 2 pi s), or the config's [simulation] motion",
+    )
+    parser.add_argument("--out", required=True, metavar="HTML", help="the HTML animation to write")
+    parser.add_argument("--png", metavar="PNG", help="also render a poster picture (headless Chromium)")
+    parser.add_argument(
+        "--poster-time",
+        type=finite_float,
+        metavar="S",
+        help="animation time of the poster [s] (default: a quarter of the animation)",
+    )
+    parser.add_argument("--frames", metavar="DIR", help="also render every frame as DIR/frame_NNNNN.png")
+    parser.add_argument("--fps", type=_positive, default=30.0, help="frames per second of playback (default 30)")
+    parser.add_argument(
+        "--duration", type=_positive, metavar="S", help="motion time to record [s] (default: the whole trajectory)"
+    )
+    parser.add_argument(
+        "--slowdown",
+        type=_positive,
+        metavar="X",
+        help="playback time per motion time (default 1; validation: >= 4 s of playback)",
+    )
+    parser.add_argument("--no-axes", action="store_true", help="do not draw the joint axes u_i, v_i, w_i")
+    parser.add_argument(
+        "--size", type=int, nargs=2, default=(960, 720), metavar=("W", "H"), help="picture size [px] (default 960 720)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record; print what was written (sizes, frame rates, render time)."""
+    from ..viz import record_design, scenario_motion
+
+    design, cfg = design_and_config(args)
+    trajectory, slowdown = scenario_motion(design, cfg, args.trajectory, fps=args.fps, slowdown=args.slowdown)
+
+    def log(msg: str) -> None:
+        print(f"spm-pin record: {msg}", file=sys.stderr)
+
+    res = record_design(
+        design,
+        trajectory,
+        args.out,
+        png=args.png,
+        frames_dir=args.frames,
+        fps=args.fps,
+        duration=args.duration,
+        slowdown=slowdown,
+        poster_time=args.poster_time,
+        show_axes=not args.no_axes,
+        title=f"spm_pin: trajectory {args.trajectory}",
+        window_size=tuple(args.size),
+        log=log,
+    )
+    print(
+        f"wrote {res.html} ({res.size_bytes / 1e6:.2f} MB, {res.n_frames} frames at {res.fps:g} fps, "
+        f"{res.duration:.2f} s of playback, {res.motion_fps:g} frames per second of motion, "
+        f"closure residual {max(res.closure_error):.1e})"
+    )
+    if res.png is not None:
+        print(f"wrote {res.png}")
+    if res.frames_dir is not None:
+        print(f"wrote {len(res.frame_files)} frames to {res.frames_dir}")
+    if res.png is not None or res.frames_dir is not None:
+        print(f"rendering took {res.render_seconds:.1f} s")
+    return 0
