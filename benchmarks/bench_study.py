@@ -1,0 +1,50 @@
+"""Wall time of the paper's study (40 x 200, studies/wu2014-optimization.toml) on this machine.
+
+    .venv/bin/python benchmarks/bench_study.py [--workers N] [--generations G] [--scheduler ADDR]
+
+Runs ``spm-pin study run`` into a temporary folder and prints the wall time (whole command, including
+the results and pictures) and the generations' time from summary.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from spm_pin import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
+    parser.add_argument("--workers", type=int, help="default: the config's (all cores)")
+    parser.add_argument("--generations", type=int)
+    parser.add_argument("--scheduler")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run"
+        argv = ["study", "run", args.config, "--out", str(out), "--quiet"]
+        if args.workers is not None:
+            argv += ["--workers", str(args.workers)]
+        if args.generations is not None:
+            argv += ["--generations", str(args.generations)]
+        if args.scheduler:
+            argv += ["--scheduler", args.scheduler]
+        t = time.perf_counter()
+        rc = cli.main(argv)
+        wall = time.perf_counter() - t
+        summary = json.loads((out / "summary.json").read_text())
+    print(
+        f"exit {rc}; wall time {wall:.1f} s (generations {summary['wall_time_s']:.1f} s) for "
+        f"{summary['evaluations']} evaluations on {summary['backend']}; final hypervolume "
+        f"{summary['final_hypervolume']:.4f}; {summary['pareto_size']} Pareto designs"
+    )
+
+
+if __name__ == "__main__":
+    main()

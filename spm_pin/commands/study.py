@@ -1,0 +1,212 @@
+"""``spm-pin study run CONFIG`` / ``spm-pin study resume DIR``: NSGA-II design studies (Eq. 31).
+
+``run`` validates the whole config before creating anything, refuses an existing non-empty results folder,
+writes ``config.toml`` (the config as run, CLI overrides applied) and a checkpoint after every generation,
+and finally the results (see :mod:`spm_pin.results`). Ctrl-C (or SIGTERM) stops after the last completed
+generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume`` continues to exactly the result of an
+uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import datetime as _dt
+import logging
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config import load_toml
+from ..errors import ConfigError, SpmError
+from ..problem import StudyConfig
+from ..results import toml_text, write_results
+from ..study import (
+    StudyInterrupted,
+    StudyState,
+    _front_objectives,
+    load_checkpoint,
+    make_backend,
+    new_state,
+    run_generations,
+    write_checkpoint,
+)
+
+NAME = "study"
+HELP = "multiobjective design study with NSGA-II (paper Sec. 4, 5.2): run, resume"
+
+log = logging.getLogger(__name__)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        val = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if val < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {val}")
+    return val
+
+
+def _workers(text: str) -> int:
+    try:
+        val = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if val < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (0 = all cores), got {val}")
+    return val
+
+
+def _backend_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers", type=_workers, metavar="N", help="local worker processes (0 = all cores; 1 = in-process)"
+    )
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://10.0.0.1:8786")
+    p.add_argument("--quiet", action="store_true", help="no progress line per generation (log lines only)")
+    p.add_argument("--stop-after", type=_positive_int, help=argparse.SUPPRESS)  # testing: stop like Ctrl-C
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Subcommands ``run`` and ``resume``."""
+    sub = parser.add_subparsers(dest="study_command", metavar="SUBCOMMAND", required=True)
+    p_run = sub.add_parser("run", help="run a study from a TOML config", description="run a study from a TOML config")
+    p_run.add_argument("config", help="study config, e.g. studies/wu2014-optimization.toml")
+    p_run.add_argument("--out", metavar="DIR", help="results folder (default [study] out_dir/<name>-<timestamp>)")
+    p_run.add_argument("--generations", type=_positive_int, metavar="N", help="override [algorithm] generations")
+    _backend_flags(p_run)
+    p_res = sub.add_parser("resume", help="continue an interrupted study", description="continue an interrupted study")
+    p_res.add_argument("dir", help="the study's results folder")
+    _backend_flags(p_res)
+
+
+def _apply_parallel_overrides(cfg: dict[str, Any], args: argparse.Namespace) -> dict[str, Any]:
+    cfg = copy.deepcopy(cfg)
+    if args.workers is not None or args.scheduler is not None:
+        par = dict(cfg.get("parallel", {}))
+        if args.workers is not None:
+            par["workers"] = args.workers
+            par.setdefault("scheduler", "")
+            if args.scheduler is None:
+                par["scheduler"] = ""
+        if args.scheduler is not None:
+            par["scheduler"] = args.scheduler
+        cfg["parallel"] = par
+    return cfg
+
+
+def _default_out(config: StudyConfig) -> Path:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = Path(config.out_dir) / f"{config.name}-{stamp}"
+    out, k = base, 2
+    while out.exists():
+        out = base.with_name(f"{base.name}-{k}")
+        k += 1
+    return out
+
+
+def _progress(config: StudyConfig, quiet: bool) -> Any:
+    total = config.algorithm.generations
+
+    def report(state: StudyState, wall: float) -> None:
+        front = _front_objectives(state.algorithm)
+        best = (
+            f"best mass {front[:, 0].min():7.3f} kg  best MGCI {front[:, 1].min():.4f}"
+            if len(front)
+            else "no feasible design yet"
+        )
+        line = (
+            f"gen {state.generation:4d}/{total}  evals {state.n_evaluations:6d}  "
+            f"feasible {100 * state.feasible_fraction[-1]:5.1f}%  {best}  HV {state.hv[-1]:.4f}  "
+            f"({wall:.1f} s)"
+        )
+        if quiet:
+            log.info(line)
+        else:
+            print(line, flush=True)
+
+    return report
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt  # SIGTERM stops like Ctrl-C: checkpoint kept, workers shut down
+
+
+def _run_or_resume(state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace) -> int:
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _run_with_backend(state, config, out, args)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _run_with_backend(state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace) -> int:
+    backend = make_backend(config.evaluation, config.template, config.parallel)
+    try:
+        if not args.quiet:
+            print(
+                f"study {config.name}: {config.algorithm.population} x {config.algorithm.generations}, seed "
+                f"{config.seed}, evaluations on {backend.description}; results in {out}",
+                flush=True,
+            )
+        try:
+            run_generations(state, config, backend, out, _progress(config, args.quiet), args.stop_after)
+        except StudyInterrupted as stop:
+            print(f"spm-pin study: interrupted: {stop}", file=sys.stderr)
+            return 130
+        summary = write_results(out, state, config, backend.description)
+    finally:
+        backend.close()
+    hv = summary["final_hypervolume"]
+    print(
+        f"done: {summary['evaluations']} evaluations in {summary['wall_time_s']:.1f} s; "
+        f"{summary['pareto_size']} Pareto designs; hypervolume {hv:.4f}; results in {out}"
+    )
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    cfg = load_toml(args.config)
+    if args.generations is not None:
+        cfg = copy.deepcopy(cfg)
+        cfg.setdefault("algorithm", {})
+        if not isinstance(cfg["algorithm"], dict):
+            raise ConfigError("algorithm", "must be a table")
+        cfg["algorithm"]["generations"] = args.generations
+    cfg = _apply_parallel_overrides(cfg, args)
+    config = StudyConfig.from_config(cfg, default_name=Path(args.config).stem)
+    out = Path(args.out) if args.out else _default_out(config)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise SpmError(
+            f"results folder {out} exists and is not empty; choose another --out or remove it"
+            + (f" (to continue it: spm-pin study resume {out})" if (out / "checkpoint.pkl").exists() else "")
+        )
+    state = new_state(config)  # before creating the folder: any error leaves nothing behind
+    out.mkdir(parents=True, exist_ok=True)
+    from ..atomic import atomic_write_text
+
+    atomic_write_text(out / "config.toml", toml_text(cfg, header=f"spm_pin study {config.name}: the config as run"))
+    write_checkpoint(out, state)
+    return _run_or_resume(state, config, out, args)
+
+
+def _cmd_resume(args: argparse.Namespace) -> int:
+    out = Path(args.dir)
+    state = load_checkpoint(out)
+    cfg = _apply_parallel_overrides(state.config_raw, args)
+    config = StudyConfig.from_config(cfg, default_name=out.name)
+    if state.complete and (out / "summary.json").is_file():
+        print(f"study {config.name} in {out} is already complete ({state.generation} generations)")
+        return 0
+    return _run_or_resume(state, config, out, args)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Dispatch to ``run`` or ``resume``."""
+    np.seterr(all="ignore")
+    if args.study_command == "run":
+        return _cmd_run(args)
+    return _cmd_resume(args)

@@ -1,0 +1,280 @@
+"""The design optimization problem (Eq. 31) for pymoo, and the study's configuration.
+
+Configuration of a study (TOML; degrees and metres in files):
+
+- ``[study]``: ``name`` (text, default the file's stem), ``seed`` (int >= 0, default 1), ``out_dir`` (default
+  ``"results"``), ``hv_reference`` ([mass kg, MGCI], default [12.0, 1.0]), and the sub-table
+  ``[study.bounds]`` with ``alpha1``, ``alpha2``, ``beta`` [deg], ``a``, ``R`` [m] as ``[lower, upper]``
+  (default Table 4). (``config.load_toml`` admits a fixed set of top-level sections, hence the sub-table.)
+- ``[algorithm]``: NSGA-II of Table 3: ``population`` (>= 4, 40), ``generations`` (>= 1, 200),
+  ``crossover_prob`` (0.9: probability that a pair of parents is crossed, SBX), ``crossover_eta`` (20),
+  ``crossover_var_prob`` (0.5, the paper's "directional crossover probability", read as the per-variable
+  probability of SBX), ``mutation_eta`` (20, polynomial mutation), ``mutation_prob`` (per-variable
+  probability, default 1 / n_var = 0.2; every offspring undergoes mutation).
+- ``[parallel]``: ``workers`` (0 = all cores), ``scheduler`` (Dask address, "" = local).
+- ``[outputs]``: ``plots``, ``urdf``, ``history`` (booleans, default true).
+- ``[design]`` (optional; only the non-variable parts are used: working_mode, density), ``[mass]``,
+  ``[stiffness]``, ``[workspace]``, ``[constraints]``: as for ``spm-pin evaluate``.
+
+The pymoo problem holds data only (bounds and sizes), so that the algorithm pickles cleanly for the
+checkpoints; the evaluations are done by :mod:`spm_pin.study` through an evaluation backend.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.problem import Problem
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+from .config import check_keys, design_from_table, get_bool, get_float, get_int, get_str, get_vector
+from .design import Design
+from .errors import ConfigError
+from .evaluate import VARIABLE_NAMES, EvaluationSettings
+from .paper import TABLE4
+
+__all__ = [
+    "Bounds",
+    "AlgorithmSettings",
+    "ParallelSettings",
+    "OutputSettings",
+    "StudyConfig",
+    "SpmProblem",
+    "make_algorithm",
+]
+
+_MIDPOINT = {"alpha1": 90.0, "alpha2": 90.0, "beta": 67.5, "a": 0.0175, "R": 0.21}
+#: hard limits of the variables (beyond them a Design cannot be built)
+_LIMITS = {
+    "alpha1": (0.0, 180.0),
+    "alpha2": (0.0, 180.0),
+    "beta": (0.0, 90.0),
+    "a": (0.0, math.inf),
+    "R": (0.0, math.inf),
+}
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds of x = (alpha1, alpha2, beta [deg], a, R [m]) (Table 4)."""
+
+    lower: tuple[float, ...] = TABLE4["lower"]
+    upper: tuple[float, ...] = TABLE4["upper"]
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str = "study.bounds") -> Bounds:
+        """Parse ``[study.bounds]``: each variable ``[lower, upper]`` with lower < upper, within hard limits."""
+        if not isinstance(table, Mapping):
+            raise ConfigError(where, "must be a table of [lower, upper] pairs")
+        check_keys(table, VARIABLE_NAMES, where)
+        lo, hi = [], []
+        for i, name in enumerate(VARIABLE_NAMES):
+            default = (TABLE4["lower"][i], TABLE4["upper"][i])
+            lim_lo, lim_hi = _LIMITS[name]
+            pair = get_vector(
+                table, name, where, 2, default, lo=lim_lo, hi=lim_hi if math.isfinite(lim_hi) else None, lo_open=True
+            )
+            if not pair[0] < pair[1]:
+                raise ConfigError(f"{where}.{name}", f"lower bound must be below the upper bound, got {list(pair)}")
+            lo.append(pair[0])
+            hi.append(pair[1])
+        if hi[3] >= lo[4]:
+            raise ConfigError(f"{where}.a", f"upper bound {hi[3]} m must be below the lower bound of R, {lo[4]} m")
+        return cls(tuple(lo), tuple(hi))
+
+    def to_table(self) -> dict[str, list[float]]:
+        """The [study.bounds] table."""
+        return {n: [lo, hi] for n, lo, hi in zip(VARIABLE_NAMES, self.lower, self.upper, strict=True)}
+
+
+@dataclass(frozen=True)
+class AlgorithmSettings:
+    """NSGA-II parameters (Table 3); see the module docstring for their meaning."""
+
+    population: int = 40
+    generations: int = 200
+    crossover_prob: float = 0.9
+    crossover_eta: float = 20.0
+    crossover_var_prob: float = 0.5
+    mutation_eta: float = 20.0
+    mutation_prob: float | None = None
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str = "algorithm") -> AlgorithmSettings:
+        """Parse [algorithm]."""
+        check_keys(
+            table,
+            (
+                "name",
+                "population",
+                "generations",
+                "crossover_prob",
+                "crossover_eta",
+                "crossover_var_prob",
+                "mutation_eta",
+                "mutation_prob",
+            ),
+            where,
+        )
+        get_str(table, "name", where, "nsga2", choices=("nsga2",))
+        return cls(
+            population=get_int(table, "population", where, 40, lo=4, hi=100_000),
+            generations=get_int(table, "generations", where, 200, lo=1, hi=1_000_000),
+            crossover_prob=get_float(table, "crossover_prob", where, 0.9, lo=0.0, hi=1.0),
+            crossover_eta=get_float(table, "crossover_eta", where, 20.0, lo=0.0, hi=1000.0, lo_open=True),
+            crossover_var_prob=get_float(table, "crossover_var_prob", where, 0.5, lo=0.0, hi=1.0),
+            mutation_eta=get_float(table, "mutation_eta", where, 20.0, lo=0.0, hi=1000.0, lo_open=True),
+            mutation_prob=(
+                get_float(table, "mutation_prob", where, lo=0.0, hi=1.0) if "mutation_prob" in table else None
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class ParallelSettings:
+    """Where the evaluations run: ``workers`` local processes (0 = all cores, 1 = in-process) or a Dask
+    ``scheduler`` address (then ``workers`` is ignored)."""
+
+    workers: int = 0
+    scheduler: str = ""
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str = "parallel") -> ParallelSettings:
+        """Parse [parallel]."""
+        check_keys(table, ("workers", "scheduler"), where)
+        return cls(get_int(table, "workers", where, 0, lo=0, hi=4096), get_str(table, "scheduler", where, ""))
+
+    @property
+    def n_workers(self) -> int:
+        """The number of local processes (``workers``, or all cores for 0)."""
+        return self.workers if self.workers > 0 else (os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class OutputSettings:
+    """Which optional outputs a study writes."""
+
+    plots: bool = True
+    urdf: bool = True
+    history: bool = True
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str = "outputs") -> OutputSettings:
+        """Parse [outputs]."""
+        check_keys(table, ("plots", "urdf", "history"), where)
+        return cls(
+            get_bool(table, "plots", where, True),
+            get_bool(table, "urdf", where, True),
+            get_bool(table, "history", where, True),
+        )
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A whole study: search settings, evaluation settings and the template design.
+
+    Attributes:
+        name, seed, out_dir: from [study]; hv_reference: hypervolume reference point (mass [kg], MGCI).
+        raw: the config tables as parsed (written back as ``config.toml``).
+    """
+
+    name: str
+    seed: int
+    out_dir: str
+    hv_reference: tuple[float, float]
+    bounds: Bounds
+    algorithm: AlgorithmSettings
+    parallel: ParallelSettings
+    outputs: OutputSettings
+    evaluation: EvaluationSettings
+    template: Design
+    raw: Mapping[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any], default_name: str = "study") -> StudyConfig:
+        """Validate every section of ``cfg`` (raises :class:`ConfigError` naming the key)."""
+
+        def table(name: str) -> Mapping[str, Any]:
+            tab = cfg.get(name, {})
+            if not isinstance(tab, Mapping):
+                raise ConfigError(name, "must be a table")
+            return tab
+
+        st = table("study")
+        check_keys(st, ("name", "seed", "out_dir", "hv_reference", "bounds", "description"), "study")
+        get_str(st, "description", "study", "")
+        name = get_str(st, "name", "study", default_name)
+        if not name or any(c in name for c in "/\\\0") or name.startswith("."):
+            raise ConfigError("study.name", f"must be a plain folder name, got {name!r}")
+        seed = get_int(st, "seed", "study", 1, lo=0, hi=2**32 - 1)
+        out_dir = get_str(st, "out_dir", "study", "results")
+        hv = get_vector(st, "hv_reference", "study", 2, (12.0, 1.0), lo=0.0, lo_open=True)
+        bounds = Bounds.from_table(st.get("bounds", {}))
+        evaluation = EvaluationSettings.from_config(cfg)
+        design_tab = dict(table("design"))
+        check_keys(design_tab, ("working_mode", "density", "name"), "design")
+        template = design_from_table({**_MIDPOINT, **design_tab}, cfg.get("mass"), cfg.get("stiffness"))
+        for section in ("simulation", "trajectories", "visualization", "paper"):
+            if section in cfg:
+                raise ConfigError(section, "is not used by a study; remove the section")
+        return cls(
+            name=name,
+            seed=seed,
+            out_dir=out_dir,
+            hv_reference=(hv[0], hv[1]),
+            bounds=bounds,
+            algorithm=AlgorithmSettings.from_table(table("algorithm")),
+            parallel=ParallelSettings.from_table(table("parallel")),
+            outputs=OutputSettings.from_table(table("outputs")),
+            evaluation=evaluation,
+            template=template,
+            raw=cfg,
+        )
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> StudyConfig:
+        """Load and validate a study config file."""
+        from .config import load_toml
+
+        return cls.from_config(load_toml(path), default_name=Path(path).stem)
+
+
+class SpmProblem(Problem):
+    """Eq. 31 for pymoo: 5 variables (deg, m), 2 objectives (mass [kg], MGCI), one inequality per active
+    constraint. Data only: evaluations are supplied by the study through ask/tell, so ``_evaluate`` is not
+    meant to be called (it raises)."""
+
+    def __init__(self, bounds: Bounds, n_constraints: int) -> None:
+        super().__init__(
+            n_var=len(VARIABLE_NAMES),
+            n_obj=2,
+            n_ieq_constr=n_constraints,
+            xl=np.array(bounds.lower, dtype=float),
+            xu=np.array(bounds.upper, dtype=float),
+        )
+
+    def _evaluate(self, x: Any, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+        raise RuntimeError("SpmProblem is evaluated by spm_pin.study through ask/tell")
+
+
+def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
+    """NSGA-II with SBX (mating probability ``crossover_prob``, eta ``crossover_eta``, per-variable
+    probability ``crossover_var_prob``) and polynomial mutation (eta ``mutation_eta``, per-variable
+    probability ``mutation_prob`` or 1 / n_var, every offspring mutated); pymoo's default elimination of
+    duplicate offspring is kept."""
+    return NSGA2(
+        pop_size=settings.population,
+        sampling=FloatRandomSampling(),
+        crossover=SBX(prob=settings.crossover_prob, eta=settings.crossover_eta, prob_var=settings.crossover_var_prob),
+        mutation=PM(prob=1.0, prob_var=settings.mutation_prob, eta=settings.mutation_eta),
+        eliminate_duplicates=True,
+    )

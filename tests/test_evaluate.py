@@ -1,0 +1,329 @@
+"""Tests of spm_pin.evaluate and ``spm-pin evaluate``: objectives and constraints against independent
+recomputations from the core functions, failure modes, settings and the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spm_pin import cli
+from spm_pin.design import Design
+from spm_pin.errors import ConfigError
+from spm_pin.evaluate import (
+    CONSTRAINT_NAMES,
+    UNREACHABLE_PENALTY,
+    ConstraintSettings,
+    EvaluationSettings,
+    Evaluator,
+    WorkspaceSettings,
+    closure_miss,
+    paper_reference,
+    trajectory_orientations,
+)
+from spm_pin.kinematics import (
+    ETA,
+    inverse_condition,
+    inverse_kinematics,
+    kinematic_jacobian,
+    orientation_matrix,
+    workspace_grid,
+)
+from spm_pin.paper import TABLE5
+from spm_pin.stiffness import StiffnessSettings, strength_constraints
+
+STUDIES = Path(__file__).resolve().parent.parent / "studies"
+#: a grid small enough for loops, with n_phi != n_sigma (the symmetry reduction must still be exact)
+SMALL = WorkspaceSettings(n_phi=6, n_tilt=4, n_sigma=4)
+NO_DYN = ("g1", "g2", "g3", "g4", "g5", "g6")
+
+
+def _plain_kinematics(design: Design, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per grid point, one orientation at a time: 1/kappa (numpy cond), min gap [rad], reachable."""
+    ic, gap, ok = [], [], []
+    for phi, tilt, sigma in grid:
+        ik = inverse_kinematics(design, orientation_matrix(phi, tilt, sigma))
+        J = kinematic_jacobian(ik.v, ik.w)[0]
+        ic.append(1.0 / np.linalg.cond(J, 2))
+        az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in[0], 2 * np.pi))
+        gaps = [az[1] - az[0], az[2] - az[1], az[0] + 2 * np.pi - az[2]]
+        gap.append(min(gaps))
+        ok.append(bool(ik.reachable[0]))
+    return np.array(ic), np.array(gap), np.array(ok)
+
+
+def _own_mass(x: tuple[float, ...]) -> float:
+    """Plate (triangle of circumradius R sin beta, 6 mm steel) + 3 links (rho a^2 R alpha2) + 3 x 2.1 kg."""
+    a1, a2, b, a, R = x
+    r = R * math.sin(math.radians(b))
+    plate = 7850.0 * (3.0 * math.sqrt(3.0) / 4.0) * r * r * 0.006
+    link = 7850.0 * a * a * R * math.radians(a2)
+    return plate + 3 * link + 3 * 2.1
+
+
+@pytest.mark.parametrize("x", [TABLE5["ID-I"]["x"], TABLE5["ID-III"]["x"], (70.0, 100.0, 80.0, 0.02, 0.25)])
+def test_objectives_and_geometric_constraints_against_a_plain_loop(x: tuple[float, ...]) -> None:
+    settings = EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=NO_DYN))
+    ev = Evaluator(settings).evaluate_variables(x)
+    design = Design.from_degrees(*x)
+    grid = workspace_grid(6, 4, 4, math.radians(45.0))
+    ic, gap, ok = _plain_kinematics(design, grid)
+    assert ok.all()
+    assert ev.mgci == pytest.approx(1.0 - ic.mean(), abs=1e-12)
+    assert ev.diagnostics.min_inverse_condition == pytest.approx(ic.min(), abs=1e-12)
+    assert ev.constraint_values["g4"] == pytest.approx(1.0 - ic.min() / 0.1, abs=1e-10)
+    assert ev.diagnostics.min_gap_deg == pytest.approx(math.degrees(gap.min()), abs=1e-9)
+    assert ev.constraint_values["g2"] == pytest.approx(1.0 - gap.min() / math.radians(10.0), abs=1e-10)
+    r_sin = x[4] * math.sin(math.radians(x[0]))
+    assert ev.constraint_values["g1"] == pytest.approx(1.0 - r_sin / 0.120, abs=1e-12)
+    assert ev.constraint_values["g3"] == 0.0
+    assert ev.mass == pytest.approx(_own_mass(x), rel=1e-9)
+
+
+@pytest.mark.parametrize("grid", [(12, 10, 12), (6, 4, 4), (5, 3, 7)])
+def test_symmetry_reduction_gives_the_full_grid_values(grid: tuple[int, int, int]) -> None:
+    ws = WorkspaceSettings(*grid)
+    ev = Evaluator(EvaluationSettings(workspace=ws))
+    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
+    reduced = ev.kinematic_point_values(design)
+    pts = ws.grid()
+    ik = inverse_kinematics(design, orientation_matrix(pts[:, 0], pts[:, 1], pts[:, 2]))
+    full_ic = inverse_condition(kinematic_jacobian(ik.v, ik.w))
+    np.testing.assert_allclose(reduced["inverse_condition"], full_ic, rtol=0, atol=1e-12)
+    az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in, 2 * np.pi), axis=1)
+    full_gap = np.min(np.diff(np.concatenate([az, az[:, :1] + 2 * np.pi], axis=1), axis=1), axis=1)
+    np.testing.assert_allclose(reduced["gap"], full_gap, rtol=0, atol=1e-12)
+    assert ev.n_classes < ev.n_points or grid == (5, 3, 7)
+
+
+def test_area_measure_weights_tilt_bands() -> None:
+    ws = WorkspaceSettings(n_phi=6, n_tilt=4, n_sigma=4, gci_measure="area")
+    ev = Evaluator(EvaluationSettings(workspace=ws, constraints=ConstraintSettings(active=NO_DYN)))
+    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
+    grid = ws.grid()
+    ic, _, _ = _plain_kinematics(design, grid)
+    tilts = np.linspace(0, math.radians(45), 4)
+    edges = np.concatenate([[0.0], (tilts[1:] + tilts[:-1]) / 2, [math.radians(45)]])
+    band = np.cos(edges[:-1]) - np.cos(edges[1:])
+    level = np.argmin(np.abs(grid[:, 1][:, None] - tilts[None, :]), axis=1)
+    w = band[level]  # every level has the same number of points
+    expected = 1.0 - float(np.sum(w * ic) / np.sum(w))
+    got = ev.evaluate(design).mgci
+    assert got == pytest.approx(expected, abs=1e-12)
+    assert got != pytest.approx(1.0 - ic.mean(), abs=1e-6)
+
+
+def test_paper_masses_within_half_a_percent() -> None:
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=NO_DYN)))
+    for ref in TABLE5.values():
+        assert ev.evaluate_variables(ref["x"]).mass == pytest.approx(ref["mass"], rel=5e-3)
+
+
+def test_strength_and_torque_constraints_match_their_modules() -> None:
+    from spm_pin import dynamics
+
+    ws = WorkspaceSettings(n_phi=6, n_tilt=4, n_sigma=6)
+    cs = ConstraintSettings(trajectory_samples=50)
+    st = StiffnessSettings()
+    ev = Evaluator(EvaluationSettings(workspace=ws, constraints=cs, stiffness=st))
+    for name in ("ID-I", "ID-III"):
+        design = Design.from_degrees(*TABLE5[name]["x"])
+        e = ev.evaluate(design)
+        g5, g6 = strength_constraints(design, st, ws.grid())
+        assert e.constraint_values["g5"] == pytest.approx(g5, abs=1e-12)
+        assert e.constraint_values["g6"] == pytest.approx(g6, abs=1e-12)
+        peaks = [dynamics.trajectory_torques(design, k, 50, (5.0, 5.0, 5.0)).tau_a_max for k in (1, 2)]
+        assert e.constraint_values["g7"] == pytest.approx(max(peaks) / 15.0 - 1.0, abs=1e-12)
+        assert e.diagnostics.max_torque_Nm == pytest.approx(max(peaks))
+        assert e.diagnostics.max_torque_trajectory == 1 + int(np.argmax(peaks))
+    # DESIGN.md section 6: ID-III's J^-T m exceeds 15 N m at 45 deg tilt; ID-I violates g2 and g5 ("box")
+    assert "g7" in ev.evaluate(Design.from_degrees(*TABLE5["ID-III"]["x"])).violated
+
+
+def test_trajectory_orientations_are_those_of_the_dynamics() -> None:
+    from spm_pin.dynamics import eq30_trajectory
+
+    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
+    for which in (1, 2):
+        np.testing.assert_array_equal(
+            trajectory_orientations(which, 37), eq30_trajectory(design, which, 37).orientation
+        )
+
+
+@pytest.mark.parametrize(
+    "x", [(45.0, 45.0, 45.0, 0.01, 0.2), (60.0, 60.0, 80.0, 0.01, 0.2), (135.0, 45.0, 45.0, 0.03, 0.12)]
+)
+def test_non_assemblable_designs_give_finite_violations(x: tuple[float, ...]) -> None:
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(trajectory_samples=20)))
+    e = ev.evaluate_variables(x)
+    vals = e.constraint_values
+    assert all(v is not None and math.isfinite(v) for v in vals.values())
+    assert math.isfinite(e.mass) and math.isfinite(e.mgci)
+    assert vals["g3"] > 0.0 and not e.feasible
+    for name in ("g4", "g5", "g6", "g7"):
+        assert vals[name] == UNREACHABLE_PENALTY
+    json.loads(e.to_json())  # no NaN
+
+
+def test_g3_is_continuous_and_recovers() -> None:
+    """The closure miss shrinks to 0 as alpha2 grows towards an assemblable design."""
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=NO_DYN)))
+    g3 = [ev.evaluate_variables((60.0, a2, 80.0, 0.01, 0.2)).constraint_values["g3"] for a2 in (50, 60, 70, 80, 90)]
+    assert all(a >= b for a, b in zip(g3, g3[1:], strict=False))
+    assert g3[0] > 0.1 and g3[-1] == 0.0
+
+
+def test_closure_miss_has_the_zero_set_of_the_ik_excess() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        a1, a2, b = rng.uniform(45, 135), rng.uniform(45, 135), rng.uniform(45, 90)
+        design = Design.from_degrees(a1, a2, b, 0.01, 0.2)
+        ori = np.column_stack(
+            [rng.uniform(-np.pi, np.pi, 200), rng.uniform(0, np.pi / 4, 200), rng.uniform(-np.pi, np.pi, 200)]
+        )
+        ik = inverse_kinematics(design, orientation_matrix(*ori.T))
+        miss = closure_miss(design, ik)
+        np.testing.assert_array_equal(miss > 0.0, ~ik.reachable)
+        assert np.all(np.isfinite(miss)) and np.all(miss <= np.pi)
+
+
+def test_inactive_constraints_are_not_counted() -> None:
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=("g1", "g3"))))
+    e = ev.evaluate_variables(TABLE5["ID-III"]["x"])
+    assert e.constraint_values["g5"] is None and e.constraint_values["g7"] is None
+    assert e.constraint_values["g4"] > 0  # computed, reported, not counted
+    assert e.feasible
+    assert e.active_constraint_vector().shape == (2,)
+
+
+def test_settings_parsing_rejects_bad_values() -> None:
+    with pytest.raises(ConfigError, match="workspace.n_psi"):
+        EvaluationSettings.from_config({"workspace": {"n_psi": 3}})
+    with pytest.raises(ConfigError, match="workspace.gci_measure"):
+        EvaluationSettings.from_config({"workspace": {"gci_measure": "median"}})
+    with pytest.raises(ConfigError, match="constraints.active"):
+        EvaluationSettings.from_config({"constraints": {"active": ["g8"]}})
+    with pytest.raises(ConfigError, match="constraints.T_max"):
+        EvaluationSettings.from_config({"constraints": {"T_max": -1.0}})
+    with pytest.raises(ConfigError, match="stiffness.moment_set"):
+        EvaluationSettings.from_config({"stiffness": {"moment_set": "ball"}})
+    s = EvaluationSettings.from_config({"workspace": {"tilt_max_deg": 40.0}, "constraints": {"gap_min_deg": 5}})
+    assert s.workspace.tilt_max == pytest.approx(math.radians(40))
+    assert s.constraints.gap_min == pytest.approx(math.radians(5))
+
+
+def test_paper_reference_matches_table5() -> None:
+    assert paper_reference(Design.from_degrees(*TABLE5["ID-II"]["x"]))[0] == "ID-II"
+    assert paper_reference(Design.from_degrees(50.0, 85.0, 88.3, 0.0113, 0.1525)) is None
+
+
+def test_cli_json_from_flags(capsys: pytest.CaptureFixture[str]) -> None:
+    rc = cli.main(
+        [
+            "evaluate",
+            "--alpha1",
+            "47.2",
+            "--alpha2",
+            "91.7",
+            "--beta",
+            "88.4",
+            "--a",
+            "0.012",
+            "--R",
+            "0.1659",
+            "--json",
+        ]
+    )
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["objectives"]) == {"mass", "mgci"}
+    assert set(out["constraints"]) == set(CONSTRAINT_NAMES)
+    assert out["feasible"] is False
+    for key in ("min_inverse_condition", "max_translation_m", "max_rotation_rad", "max_torque_Nm", "min_gap_deg"):
+        assert isinstance(out["diagnostics"][key], float)
+    assert out["objectives"]["mass"] == pytest.approx(8.882, rel=5e-3)
+    assert out["diagnostics"]["min_inverse_condition"] == pytest.approx(0.253, abs=1e-3)
+
+
+@pytest.mark.parametrize("key", ["i", "ii", "iii"])
+def test_cli_paper_configs(key: str, capsys: pytest.CaptureFixture[str]) -> None:
+    path = STUDIES / f"wu2014-id-{key}.toml"
+    assert cli.main(["evaluate", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    ref = TABLE5[out["paper"]["name"]]
+    assert out["objectives"]["mass"] == pytest.approx(ref["mass"], rel=5e-3)
+    assert out["paper"]["mgci"] == ref["mgci"]
+    assert cli.main(["evaluate", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "paper" in text and f"{ref['mass']:.3f}" in text and "feasible: no" in text
+
+
+def test_cli_paper_flag_and_errors(capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        cli.main(
+            [
+                "evaluate",
+                "--alpha1",
+                "63.5",
+                "--alpha2",
+                "72.2",
+                "--beta",
+                "89.6",
+                "--a",
+                "0.0119",
+                "--R",
+                "0.1342",
+                "--paper",
+                "--moment-set",
+                "axes",
+            ]
+        )
+        == 0
+    )
+    assert "paper ID-III" in capsys.readouterr().out
+    assert (
+        cli.main(
+            [
+                "evaluate",
+                "--alpha1",
+                "60",
+                "--alpha2",
+                "72.2",
+                "--beta",
+                "89.6",
+                "--a",
+                "0.0119",
+                "--R",
+                "0.1342",
+                "--paper",
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Table 5" in err
+    assert cli.main(["evaluate", "/nonexistent.toml"]) == 2
+    assert "no such config file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("moment_set", ["box", "axes"])
+@pytest.mark.parametrize("grid", [(12, 10, 12), (6, 4, 6), (5, 3, 7)])
+def test_rotated_compliance_gives_the_full_grid_deflections(moment_set: str, grid: tuple[int, int, int]) -> None:
+    from spm_pin.stiffness import worst_deflections
+
+    st = StiffnessSettings(moment_set=moment_set)
+    ws = WorkspaceSettings(*grid)
+    ev = Evaluator(EvaluationSettings(workspace=ws, stiffness=st))
+    for name in ("ID-I", "ID-III"):
+        design = Design.from_degrees(*TABLE5[name]["x"])
+        trans, rot, at_t, at_r = ev.deflections(design)
+        ref = worst_deflections(design, st, ws.grid())
+        np.testing.assert_allclose(trans, ref.translation_m, rtol=1e-12)
+        np.testing.assert_allclose(rot, ref.rotation_rad, rtol=1e-12)
+        # the reported orientations carry the worst value
+        per = {tuple(np.round(p, 9)): v for p, v in zip(ws.grid(), ref.per_point, strict=True)}
+        assert per[tuple(np.round(at_t, 9))][:3].max() == pytest.approx(trans.max(), rel=1e-12)
+        assert per[tuple(np.round(at_r, 9))][3:].max() == pytest.approx(rot.max(), rel=1e-12)

@@ -1,0 +1,281 @@
+"""Tests of the design study (spm_pin.problem, spm_pin.study, spm_pin.results, spm_pin.plots) through
+``spm-pin study``: outputs, resume, backends, configuration errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import struct
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spm_pin import cli
+from spm_pin.errors import ConfigError
+from spm_pin.problem import StudyConfig
+from spm_pin.results import non_dominated, select_designs, toml_text
+
+TINY = """
+[study]
+name = "tiny"
+seed = 7
+
+[study.bounds]
+alpha1 = [45.0, 135.0]
+beta = [60.0, 90.0]
+
+[algorithm]
+population = 8
+generations = 3
+
+[workspace]
+n_phi = 4
+n_tilt = 3
+n_sigma = 4
+
+[constraints]
+trajectory_samples = 20
+
+[parallel]
+workers = 1
+"""
+
+NO_PICTURES = "\n[outputs]\nplots = false\nurdf = false\n"
+
+
+def _write(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    assert data[12:16] == b"IHDR"
+    return struct.unpack(">II", data[16:24])
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert cli.main(["study", "run", str(_write(tmp_path, TINY)), "--out", str(out)]) == 0
+    stdout = capsys.readouterr().out
+    assert stdout.count("gen ") == 3 and "HV" in stdout
+    for name in (
+        "config.toml",
+        "pareto.csv",
+        "history.csv",
+        "summary.json",
+        "checkpoint.pkl",
+        "pareto.png",
+        "scatter_matrix.png",
+        "convergence.png",
+    ):
+        assert (out / name).is_file(), name
+    cfg = tomllib.loads((out / "config.toml").read_text())
+    assert cfg["algorithm"]["population"] == 8 and cfg["study"]["bounds"]["beta"] == [60.0, 90.0]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["seed"] == 7 and summary["evaluations"] == 24 and len(summary["hypervolume"]) == 3
+    assert set(summary["versions"]) >= {"spm_pin", "pymoo", "pin", "numpy"}
+    assert set(summary["paper_designs"]) == {"ID-I", "ID-II", "ID-III"}
+    history = _csv(out / "history.csv")
+    assert len(history) == 24 and {r["generation"] for r in history} == {"1", "2", "3"}
+    pareto = _csv(out / "pareto.csv")
+    assert pareto
+    F = np.array([[float(r["mass_kg"]), float(r["mgci"])] for r in pareto])
+    assert len(non_dominated(F)) == len(F)
+    if summary["pareto_feasible"]:
+        assert all(r["feasible"] == "true" for r in pareto)
+        for r in pareto:
+            assert all(float(r[g]) <= 0.0 for g in ("g1", "g2", "g3", "g4", "g5", "g6", "g7"))
+            assert 60.0 <= float(r["beta_deg"]) <= 90.0
+        # no feasible evaluation of the history dominates the front
+        feas = np.array([[float(r["mass"]), float(r["mgci"])] for r in history if r["feasible"] == "true"])
+        for f in feas:
+            assert not np.any(np.all(f <= F, axis=1) & np.any(f < F, axis=1))
+        for sel in summary["selected"]:
+            folder = out / "designs" / sel["id"]
+            assert _png_size(folder / "torques.png")[0] > 300
+            assert (folder / "spm.urdf").read_text().lstrip().startswith("<?xml")
+            assert json.loads((folder / "evaluation.json").read_text())["feasible"] is True
+            assert "design" in tomllib.loads((folder / "design.toml").read_text())
+    for name in ("pareto.png", "scatter_matrix.png", "convergence.png"):
+        w, h = _png_size(out / name)
+        assert w > 300 and h > 300, name
+    # an existing non-empty folder is never overwritten
+    assert cli.main(["study", "run", str(_write(tmp_path, TINY)), "--out", str(out)]) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert cli.main(["study", "resume", str(out)]) == 0
+    assert "already complete" in capsys.readouterr().out
+
+
+def test_resume_after_interruption_is_bitwise_identical(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cfg = _write(tmp_path, TINY.replace("generations = 3", "generations = 5") + NO_PICTURES)
+    full, part = tmp_path / "full", tmp_path / "part"
+    assert cli.main(["study", "run", str(cfg), "--out", str(full), "--quiet"]) == 0
+    assert cli.main(["study", "run", str(cfg), "--out", str(part), "--quiet", "--stop-after", "2"]) == 130
+    err = capsys.readouterr().err
+    assert f"spm-pin study resume {part}" in err
+    assert not (part / "pareto.csv").exists() and (part / "checkpoint.pkl").exists()
+    assert cli.main(["study", "resume", str(part), "--quiet", "--stop-after", "4"]) == 130
+    assert cli.main(["study", "resume", str(part), "--quiet"]) == 0
+    for name in ("pareto.csv", "history.csv"):
+        assert (part / name).read_bytes() == (full / name).read_bytes(), name
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (full, part))
+    assert a["hypervolume"] == b["hypervolume"] and a["evaluations"] == b["evaluations"] == 40
+
+
+def test_ctrl_c_writes_a_resumable_checkpoint(tmp_path: Path) -> None:
+    cfg = _write(tmp_path, TINY.replace("generations = 3", "generations = 400") + NO_PICTURES)
+    out = tmp_path / "sigint"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "spm_pin.cli", "study", "run", str(cfg), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()  # type: ignore[union-attr]
+        if line.startswith("gen    3/"):
+            break
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert f"spm-pin study resume {out}" in err and "Traceback" not in err
+    from spm_pin.study import load_checkpoint
+
+    state = load_checkpoint(out)
+    assert state.generation >= 3 and state.n_evaluations == 8 * state.generation and not state.complete
+
+
+def _front(out: Path) -> bytes:
+    return (out / "pareto.csv").read_bytes()
+
+
+def test_backends_give_the_same_front(tmp_path: Path) -> None:
+    cfg = _write(tmp_path, TINY + NO_PICTURES)
+    fronts = {}
+    for label, flags in (("serial", ["--workers", "1"]), ("two", ["--workers", "2"])):
+        out = tmp_path / label
+        assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", *flags]) == 0
+        fronts[label] = _front(out)
+        assert (out / "history.csv").read_bytes() == (tmp_path / "serial" / "history.csv").read_bytes()
+    from dask.distributed import LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None)
+    try:
+        out = tmp_path / "dask"
+        assert (
+            cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--scheduler", cluster.scheduler_address])
+            == 0
+        )
+        fronts["dask"] = _front(out)
+        summary = json.loads((out / "summary.json").read_text())
+        assert "Dask" in summary["backend"]
+    finally:
+        cluster.close()
+    assert fronts["serial"] == fronts["two"] == fronts["dask"]
+
+
+BAD = [
+    ("[study]\nname = 'x'\nsed = 3\n", "study.sed"),
+    ("[study.bounds]\nalpha1 = [135.0, 45.0]\n", "study.bounds.alpha1"),
+    ("[algorithm]\npopulation = 3\n", "algorithm.population"),
+    ("[algorithm]\ncrossover_prob = 1.5\n", "algorithm.crossover_prob"),
+    ("[workspace]\nn_phi = 0\n", "workspace.n_phi"),
+    ("[constraints]\nactive = ['g9']\n", "constraints.active"),
+    ("[stiffness]\nmoment_set = 'sphere'\n", "stiffness.moment_set"),
+    ("[bounds]\nalpha1 = [45.0, 135.0]\n", "bounds"),
+    ("[parallel]\nworkers = -1\n", "parallel.workers"),
+    ("[outputs]\npictures = true\n", "outputs.pictures"),
+]
+
+
+@pytest.mark.parametrize(("text", "field"), BAD)
+def test_bad_configs_fail_before_creating_anything(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
+) -> None:
+    cfg = _write(tmp_path, text)
+    out = tmp_path / "never"
+    assert cli.main(["study", "run", str(cfg), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and field in err
+    assert not out.exists()
+
+
+def test_missing_config_and_missing_checkpoint(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["study", "run", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "o")]) == 2
+    assert "no such config file" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+    assert cli.main(["study", "resume", str(tmp_path)]) == 2
+    assert "checkpoint" in capsys.readouterr().err
+
+
+def test_shipped_study_configs_validate() -> None:
+    root = Path(__file__).resolve().parent.parent / "studies"
+    full = StudyConfig.from_file(root / "wu2014-optimization.toml")
+    assert (full.algorithm.population, full.algorithm.generations) == (40, 200)
+    assert full.bounds.lower == (45.0, 45.0, 45.0, 0.005, 0.120)
+    assert full.bounds.upper == (135.0, 135.0, 90.0, 0.030, 0.300)
+    assert (
+        full.evaluation.workspace.n_phi * full.evaluation.workspace.n_tilt * full.evaluation.workspace.n_sigma == 1440
+    )
+    assert full.evaluation.constraints.trajectory_samples >= 200
+    quick = StudyConfig.from_file(root / "wu2014-quick.toml")
+    assert quick.name == "wu2014-quick"
+    with pytest.raises(ConfigError, match="design.alpha1"):  # an evaluation config is not a study
+        StudyConfig.from_file(root / "wu2014-id-i.toml")
+
+
+def test_knee_and_extremes() -> None:
+    F = np.array([[8.0, 0.75], [8.2, 0.5], [8.5, 0.47], [9.0, 0.46], [8.05, 0.7]])
+    sel = {s.id: s.index for s in select_designs(F)}
+    assert sel["ID-III"] == 0 and sel["ID-I"] == 3 and sel["ID-II"] == 1
+    assert [s.index for s in select_designs(F[:1])] == [0, 0, 0]
+
+
+def test_non_dominated() -> None:
+    F = np.array([[1.0, 3.0], [2.0, 2.0], [2.0, 3.0], [3.0, 1.0], [3.0, 1.0]])
+    assert non_dominated(F).tolist() == [0, 1, 3, 4]
+
+
+def test_toml_writer_round_trips() -> None:
+    data = {
+        "study": {"name": "x", "seed": 3, "bounds": {"a": [0.005, 0.03]}},
+        "stiffness": {"actuator_stiffness": 1e6, "moment_set": "box", "flag": True},
+        "design": {"working_mode": [1, -1, 1]},
+    }
+    assert tomllib.loads(toml_text(data, header="hello")) == data
+
+
+@pytest.mark.skipif(os.environ.get("SPM_PIN_SLOW") != "1", reason="set SPM_PIN_SLOW=1 to run the quick study")
+def test_quick_study_under_20_s(tmp_path: Path) -> None:
+    root = Path(__file__).resolve().parent.parent / "studies"
+    t0 = time.perf_counter()
+    assert cli.main(["study", "run", str(root / "wu2014-quick.toml"), "--out", str(tmp_path / "q"), "--quiet"]) == 0
+    assert time.perf_counter() - t0 < 20.0
+
+
+def test_default_results_folder_and_generation_override(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    text = TINY.replace("seed = 7", f'seed = 7\nout_dir = "{tmp_path / "res"}"') + NO_PICTURES
+    cfg = _write(tmp_path, text)
+    assert cli.main(["study", "run", str(cfg), "--generations", "2", "--quiet"]) == 0
+    assert cli.main(["study", "run", str(cfg), "--generations", "2", "--quiet"]) == 0  # same second: new folder
+    runs = sorted((tmp_path / "res").iterdir())
+    assert len(runs) == 2 and all(r.name.startswith("tiny-") for r in runs)
+    for run in runs:
+        assert json.loads((run / "summary.json").read_text())["evaluations"] == 16
+        assert tomllib.loads((run / "config.toml").read_text())["algorithm"]["generations"] == 2
