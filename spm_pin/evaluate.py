@@ -519,7 +519,7 @@ class Evaluator:
             float(v) for v in (deg(design.alpha1), deg(design.alpha2), deg(design.beta), design.a, design.R)
         )
         return Evaluation(
-            variables,
+            variables,  # type: ignore[arg-type]
             mass,
             _finite(1.0 - gci),
             constraints,

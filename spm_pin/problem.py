@@ -179,6 +179,34 @@ class OutputSettings:
 
 
 @dataclass(frozen=True)
+class VisualizationSettings:
+    """[visualization]: recordings of the selected designs (the front's extremes and knee).
+
+    Attributes:
+        record: write ``designs/<id>/anim.html`` (self-contained meshcat animation) for each selected design.
+        trajectory: the Eq. 30 trajectory (1 or 2) they move along.
+        fps: frames per second of the animation.
+        poster: also render ``designs/<id>/poster.png`` with headless Chromium (``apt-get install chromium``).
+    """
+
+    record: bool = False
+    trajectory: int = 1
+    fps: float = 30.0
+    poster: bool = True
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str = "visualization") -> VisualizationSettings:
+        """Parse [visualization]."""
+        check_keys(table, ("record", "trajectory", "fps", "poster"), where)
+        return cls(
+            get_bool(table, "record", where, False),
+            get_int(table, "trajectory", where, 1, lo=1, hi=2),
+            get_float(table, "fps", where, 30.0, lo=1.0, hi=120.0),
+            get_bool(table, "poster", where, True),
+        )
+
+
+@dataclass(frozen=True)
 class StudyConfig:
     """A whole study: search settings, evaluation settings and the template design.
 
@@ -198,6 +226,7 @@ class StudyConfig:
     evaluation: EvaluationSettings
     template: Design
     raw: Mapping[str, Any] = field(default_factory=dict)
+    visualization: VisualizationSettings = field(default_factory=VisualizationSettings)
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any], default_name: str = "study") -> StudyConfig:
@@ -223,7 +252,7 @@ class StudyConfig:
         design_tab = dict(table("design"))
         check_keys(design_tab, ("working_mode", "density", "name"), "design")
         template = design_from_table({**_MIDPOINT, **design_tab}, cfg.get("mass"), cfg.get("stiffness"))
-        for section in ("simulation", "trajectories", "visualization", "paper"):
+        for section in ("simulation", "trajectories", "paper"):
             if section in cfg:
                 raise ConfigError(section, "is not used by a study; remove the section")
         return cls(
@@ -238,6 +267,7 @@ class StudyConfig:
             evaluation=evaluation,
             template=template,
             raw=cfg,
+            visualization=VisualizationSettings.from_table(table("visualization")),
         )
 
     @classmethod

@@ -161,7 +161,8 @@ class SelectedDesign:
 def select_designs(F: np.ndarray) -> list[SelectedDesign]:
     """ID-I (best MGCI), ID-II (knee), ID-III (lightest) of a front ``F`` (n, 2) = (mass, MGCI).
 
-    See the module docstring for the knee. Rows may repeat when the front is small.
+    See the module docstring for the knee. A front of one or two designs has no knee (and one design is
+    both extremes): each design is selected once, under its first role.
     """
     F = np.asarray(F, dtype=float).reshape(-1, 2)
     if F.shape[0] == 0:
@@ -179,11 +180,16 @@ def select_designs(F: np.ndarray) -> list[SelectedDesign]:
         dist = np.abs(d[0] * (N[:, 1] - p[1]) - d[1] * (N[:, 0] - p[0])) / np.hypot(d[0], d[1])
         dist[[i_mgci, i_mass]] = -1.0
         i_knee = int(np.argmax(dist)) if F.shape[0] > 2 else int(np.argmin(N.sum(axis=1)))
-    return [
+    chosen = [
         SelectedDesign("ID-I", "best MGCI (heaviest extreme)", i_mgci),
         SelectedDesign("ID-II", "knee of the front", i_knee),
         SelectedDesign("ID-III", "lightest extreme", i_mass),
     ]
+    unique: list[SelectedDesign] = []
+    for sel in chosen:
+        if all(sel.index != u.index for u in unique):
+            unique.append(sel)
+    return unique
 
 
 def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
@@ -305,6 +311,8 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
 
             export_urdf(design, folder / "spm.urdf")
             files.append("spm.urdf")
+        if config.visualization.record:
+            files.extend(_record_selected(folder, design, config, f"{config.name}: {sel.id} ({sel.role})"))
         sel_info.append(
             {
                 "id": sel.id,
@@ -398,8 +406,105 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         "fig11": fig11,
         "template_design": design_to_table(config.template),
     }
+    atomic_write_text(out / "index.html", index_html(summary, config.outputs.plots))
     atomic_write_text(out / "summary.json", json_text(summary))
     return summary
+
+
+def _record_selected(folder: Any, design: Any, config: Any, title: str) -> list[str]:
+    """Record a selected design along its Eq. 30 trajectory: anim.html (+ poster.png). Returns the files."""
+    import logging
+
+    from .dynamics import eq30_trajectory
+    from .errors import SpmError
+    from .render import find_browser
+    from .viz import record_design
+
+    vis = config.visualization
+    n = int(round(2.0 * np.pi * vis.fps)) + 1  # one sample per animation frame over one period
+    traj = eq30_trajectory(design, vis.trajectory, n)
+    png = folder / "poster.png" if vis.poster else None
+    if png is not None:
+        try:
+            find_browser()
+        except SpmError as err:
+            logging.getLogger(__name__).warning("poster of %s skipped: %s", folder.name, err)
+            png = None
+    record_design(design, traj, folder / "anim.html", png=png, fps=vis.fps, title=title)
+    return ["anim.html", "poster.png"] if png is not None else ["anim.html"]
+
+
+def index_html(summary: dict[str, Any], plots: bool) -> str:
+    """The results folder's index.html: the pictures, the selected designs and links to their files."""
+    import html
+
+    esc = html.escape
+    rows = []
+    for s in summary["selected"]:
+        v, o = s["variables"], s["objectives"]
+        links = " ".join(f'<a href="designs/{esc(s["id"])}/{esc(f)}">{esc(f)}</a>' for f in s["files"])
+        poster = (
+            f'<a href="designs/{esc(s["id"])}/anim.html"><img class="thumb" src="designs/{esc(s["id"])}/poster.png"'
+            f' alt="{esc(s["id"])}"></a>'
+            if "poster.png" in s["files"]
+            else ""
+        )
+        rows.append(
+            "<tr>"
+            f"<td>{esc(s['id'])}</td><td>{esc(s['role'])}</td>"
+            + "".join(f"<td>{v[k]:.4g}</td>" for k in ("alpha1", "alpha2", "beta", "a", "R"))
+            + f"<td>{o['mass']:.3f}</td><td>{o['mgci']:.4f}</td><td>{'yes' if s['feasible'] else 'no'}</td>"
+            f"<td>{links}</td><td>{poster}</td></tr>"
+        )
+    paper_rows = []
+    for name, p in summary.get("paper_designs", {}).items():
+        sp, pp = p["spm_pin"], p["paper"]
+        paper_rows.append(
+            f"<tr><td>{esc(name)}</td><td>{sp['mass']:.3f} ({pp['mass']:.3f})</td>"
+            f"<td>{sp['mgci']:.3f} ({pp['mgci']:.3f})</td>"
+            f"<td>{sp['min_inverse_condition']:.3f} ({pp['min_inverse_condition']:.3f})</td>"
+            f"<td>{'yes' if sp['feasible'] else 'no'}</td><td>{esc(', '.join(sp['violated']))}</td></tr>"
+        )
+    pictures = (
+        "".join(
+            f'<figure><img src="{f}" alt="{f}"><figcaption>{c}</figcaption></figure>'
+            for f, c in (
+                ("pareto.png", "Pareto front (paper Fig. 8)"),
+                ("scatter_matrix.png", "scatter matrix of the Pareto set (paper Fig. 11)"),
+                ("convergence.png", "hypervolume per generation"),
+            )
+        )
+        if plots
+        else ""
+    )
+    hv = summary.get("final_hypervolume", 0.0)
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{esc(summary["name"])}: spm_pin study</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }}
+figure {{ display: inline-block; margin: 0.5em; }} figure img {{ max-width: 46em; border: 1px solid #ddd; }}
+img.thumb {{ height: 8em; }}
+</style></head><body>
+<h1>{esc(summary["name"])}</h1>
+<p>seed {summary["seed"]}, {summary["generations_done"]} generations, {summary["evaluations"]} evaluations in
+{summary["wall_time_s"]:.1f} s on {esc(str(summary.get("backend", "")))}; {summary["pareto_size"]} Pareto designs;
+hypervolume {hv:.4f} (reference {esc(str(summary["hv_reference"]))}); moment set "{esc(summary["moment_set"])}".
+Files: <a href="pareto.csv">pareto.csv</a>, <a href="history.csv">history.csv</a>,
+<a href="summary.json">summary.json</a>, <a href="config.toml">config.toml</a>.</p>
+<h2>Selected designs</h2>
+<table><tr><th>id</th><th>role</th><th>alpha1 [deg]</th><th>alpha2 [deg]</th><th>beta [deg]</th><th>a [m]</th>
+<th>R [m]</th><th>m_spm [kg]</th><th>MGCI</th><th>feasible</th><th>files</th><th>recording</th></tr>
+{"".join(rows) or '<tr><td colspan="12">no feasible design</td></tr>'}
+</table>
+<h2>The paper's Table 5 designs re-evaluated (paper's values in brackets)</h2>
+<table><tr><th>design</th><th>m_spm [kg]</th><th>MGCI</th><th>min 1/kappa</th><th>feasible</th><th>violated</th></tr>
+{"".join(paper_rows)}
+</table>
+{pictures}
+</body></html>
+"""
 
 
 def _torque_figure(path: Any, design: Any, cs: Any, title: str) -> None:

@@ -244,7 +244,10 @@ def test_knee_and_extremes() -> None:
     F = np.array([[8.0, 0.75], [8.2, 0.5], [8.5, 0.47], [9.0, 0.46], [8.05, 0.7]])
     sel = {s.id: s.index for s in select_designs(F)}
     assert sel["ID-III"] == 0 and sel["ID-I"] == 3 and sel["ID-II"] == 1
-    assert [s.index for s in select_designs(F[:1])] == [0, 0, 0]
+    one = select_designs(F[:1])
+    assert [(s.id, s.index) for s in one] == [("ID-I", 0)]  # one design: selected once
+    two = select_designs(F[[0, 3]])
+    assert sorted(s.index for s in two) == [0, 1]  # two designs: the extremes, no knee
 
 
 def test_non_dominated() -> None:
@@ -279,3 +282,27 @@ def test_default_results_folder_and_generation_override(tmp_path: Path, capsys: 
     for run in runs:
         assert json.loads((run / "summary.json").read_text())["evaluations"] == 16
         assert tomllib.loads((run / "config.toml").read_text())["algorithm"]["generations"] == 2
+
+
+def test_study_records_the_selected_designs_and_writes_an_index(tmp_path: Path) -> None:
+    """[visualization] record = true: each selected design gets a self-contained anim.html, and index.html
+    links the pictures, the selected designs' files and their recordings (all relative links that exist)."""
+    import re
+
+    cfg = tmp_path / "vis.toml"
+    text = (Path(__file__).resolve().parent.parent / "studies" / "wu2014-quick.toml").read_text()
+    text = text.replace("population = 16", "population = 8").replace("generations = 15", "generations = 2")
+    text = text.replace("poster = true", "poster = false")
+    cfg.write_text(text)
+    out = tmp_path / "res"
+    assert cli.main(["study", "run", str(cfg), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    index = (out / "index.html").read_text()
+    for sel in summary["selected"]:
+        anim = out / "designs" / sel["id"] / "anim.html"
+        assert "anim.html" in sel["files"] and anim.stat().st_size > 100_000
+        assert "<script" in anim.read_text()
+        assert f"designs/{sel['id']}/anim.html" in index
+    for link in re.findall(r'(?:href|src)="([^"]+)"', index):
+        assert not link.startswith(("http:", "https:", "/")), link
+        assert (out / link).exists(), link

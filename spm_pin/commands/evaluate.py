@@ -111,12 +111,12 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
             f"{_deg(d.at_max_rotation_deg)} deg"
         )
     if d.max_torque_Nm is not None:
+        per = d.max_torque_per_trajectory_Nm or (math.nan, math.nan)
         lines.append(
             f"  max actuator torque {d.max_torque_Nm:.3f} N m on trajectory {d.max_torque_trajectory}, "
             f"leg {d.max_torque_leg}, t = {d.max_torque_time_s:.3f} s "
-            f"(per trajectory {d.max_torque_per_trajectory_Nm[0]:.3f}, "  # type: ignore[index]
-            f"{d.max_torque_per_trajectory_Nm[1]:.3f} N m)"
-        )  # type: ignore[index]
+            f"(per trajectory {per[0]:.3f}, {per[1]:.3f} N m)"
+        )
     if d.note:
         lines.append(f"  note: {d.note}")
     return "\n".join(lines)

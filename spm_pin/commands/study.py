@@ -184,6 +184,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
             f"results folder {out} exists and is not empty; choose another --out or remove it"
             + (f" (to continue it: spm-pin study resume {out})" if (out / "checkpoint.pkl").exists() else "")
         )
+    if config.visualization.record and config.visualization.poster:
+        from ..errors import SpmError as _SpmError
+        from ..render import find_browser
+
+        try:
+            find_browser()
+        except _SpmError as err:  # said now, not after the search; the recordings are still written
+            print(f"spm-pin study: warning: posters will be skipped: {err}", file=sys.stderr)
     state = new_state(config)  # before creating the folder: any error leaves nothing behind
     out.mkdir(parents=True, exist_ok=True)
     from ..atomic import atomic_write_text
