@@ -12,13 +12,42 @@ from .design import BodyMass, Design, MassModel, Material, SlidingUnit
 from .errors import AssemblyError, ConfigError, SingularityError, SpmError, UnreachableError
 from .inertia import MassProperties, mass_properties, total_mass
 from .kinematics import (
+    forward_kinematics,
     inverse_condition,
     inverse_kinematics,
     kinematic_jacobian,
     orientation_matrix,
     solve_ik,
+    track_forward,
     workspace_grid,
 )
+
+#: names exported lazily (their modules import Pinocchio, xacro or pymoo, which take a while to load)
+_LAZY = {
+    "urdf_string": "urdf",
+    "export_urdf": "urdf",
+    "SpmModel": "model",
+    "eq30_trajectory": "dynamics",
+    "inverse_dynamics": "dynamics",
+    "trajectory_torques": "dynamics",
+    "validation_motion": "dynamics",
+    "SimulationSettings": "dynamics",
+    "StiffnessSettings": "stiffness",
+    "cartesian_stiffness": "stiffness",
+    "cartesian_compliance": "stiffness",
+    "worst_deflections": "stiffness",
+    "EvaluationSettings": "evaluate",
+    "Evaluator": "evaluate",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "__version__",
@@ -41,4 +70,7 @@ __all__ = [
     "kinematic_jacobian",
     "inverse_condition",
     "workspace_grid",
+    "forward_kinematics",
+    "track_forward",
+    *_LAZY,
 ]

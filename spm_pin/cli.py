@@ -59,6 +59,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SpmError as err:
         print(f"spm-pin {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the output was piped into a reader that stopped (e.g. `| head`)
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except OSError as err:  # an output path that cannot be written, a full disk, ...
+        where = f": {err.filename}" if getattr(err, "filename", None) else ""
+        print(f"spm-pin {args.command}: error: {err.strerror or err}{where}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"spm-pin {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -104,6 +104,8 @@ def get_float(
         raise ConfigError(name, f"must be finite, got {raw!r}")
     lo_txt = "(" if lo_open else "["
     hi_txt = ")" if hi_open else "]"
+    if hi is None:
+        hi_txt = "]" if allow_inf else ")"
     rng = f"{lo_txt}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{hi_txt}"
     if lo is not None and (val < lo or (lo_open and val == lo)):
         raise ConfigError(name, f"must lie in {rng}, got {val:g}")

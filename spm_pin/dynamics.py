@@ -600,6 +600,10 @@ def validation_motion(design: Design, settings: SimulationSettings) -> Validatio
     return ValidationResult(traj, torques, events, parallel, b, det_a)
 
 
+#: a forward replay whose inputs leave the prescribed ones by more than this [rad] has lost the motion
+TRACKING_TOLERANCE = 0.01
+
+
 @dataclass(frozen=True)
 class ReplayResult:
     """Forward dynamics driven by inverse-dynamics torques, compared with the prescribed motion.
@@ -615,6 +619,7 @@ class ReplayResult:
     input_error: Array
     orientation_error: Array
     pd_gains: tuple[float, float]
+    substeps: int = 1
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready figures: errors, closure drift, PD share."""
@@ -628,7 +633,15 @@ class ReplayResult:
             "pd_share": self.forward.pd_share,
             "samples": len(self.forward.t),
             "diverged_at_s": self.forward.diverged_at,
+            "tracking_lost_at_s": self.tracking_lost_at,
         }
+
+    @property
+    def tracking_lost_at(self) -> float | None:
+        """First time [s] the simulated inputs leave the prescribed ones by more than
+        :data:`TRACKING_TOLERANCE`, or None."""
+        lost = np.nonzero(self.input_error > TRACKING_TOLERANCE)[0]
+        return float(self.forward.t[:: self.substeps][lost[0]]) if lost.size else None
 
 
 def replay_forward(
@@ -676,4 +689,4 @@ def replay_forward(
     input_error = np.max(np.abs((d_in + np.pi) % (2.0 * np.pi) - np.pi), axis=1)
     rel = np.einsum("nji,njk->nik", fwd.Q[sl], trajectory.Q[:n_ok])
     orientation_error = np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
-    return ReplayResult(fwd, input_error, orientation_error, (float(pd_gains[0]), float(pd_gains[1])))
+    return ReplayResult(fwd, input_error, orientation_error, (float(pd_gains[0]), float(pd_gains[1])), substeps)

@@ -12,7 +12,7 @@ Constraints (Eq. 31) as normalized violations, <= 0 feasible:
     g2 = 1 - min gap / gap_min (gaps between neighbouring sliding units on the guide, over the grid);
     g3 = reachability over the grid (tilt_max included) and, when g7 is active, over the samples of the two
          Eq. 30 trajectories: 0 where every leg closes, else the largest angle [rad] by which a leg misses
-         closing. Leg i closes iff |gamma_i - alpha1| <= alpha2 <= min(gamma_i + alpha1, 2 pi - gamma_i -
+         closing, divided by pi (so g3 lies in [0, 1] like the other normalized violations). Leg i closes iff |gamma_i - alpha1| <= alpha2 <= min(gamma_i + alpha1, 2 pi - gamma_i -
          alpha1), gamma_i = angle(u_i, w_i) (the spherical triangle u, v_i, w_i exists; this is exactly the
          IK cosine argument lying in [-1, 1]); the miss angle is the distance of alpha2 from that interval.
          Unlike the IK cosine excess, which is unbounded as w_i nears the guide
@@ -23,8 +23,8 @@ Constraints (Eq. 31) as normalized violations, <= 0 feasible:
     g7 = max tau_a / T_max - 1 over both Eq. 30 trajectories, tau_a = |tau| + |J^-T m|.
 
 A design that cannot reach some point (g3 > 0) gets g4 = g5 = g6 = g7 = :data:`UNREACHABLE_PENALTY` (1.0, a
-100 % violation) without computing them: the search is then guided by g3 (continuous) towards assemblable
-designs. Every constraint value is finite and clipped to [-:data:`VIOLATION_CAP`, :data:`VIOLATION_CAP`].
+100 % violation) in its report, without computing them; the optimizer ranks it after every assemblable design
+and is guided by g3 (continuous) towards assemblable designs (:meth:`Evaluation.active_constraint_vector`). Every constraint value is finite and clipped to [-:data:`VIOLATION_CAP`, :data:`VIOLATION_CAP`].
 Inactive constraints (``[constraints] active``) do not count towards feasibility; g5-g7 are then not
 computed at all (reported as ``None``), g1-g4 are cheap and always reported.
 
@@ -68,6 +68,7 @@ __all__ = [
     "VARIABLE_NAMES",
     "UNREACHABLE_PENALTY",
     "VIOLATION_CAP",
+    "UNASSEMBLABLE_RANK",
     "WorkspaceSettings",
     "ConstraintSettings",
     "EvaluationSettings",
@@ -93,6 +94,9 @@ VARIABLE_NAMES: tuple[str, ...] = ("alpha1", "alpha2", "beta", "a", "R")
 UNREACHABLE_PENALTY = 1.0
 #: every constraint value is clipped to [-VIOLATION_CAP, VIOLATION_CAP]; non-finite -> +VIOLATION_CAP
 VIOLATION_CAP = 1.0e6
+#: what the optimizer sees for g4..g7 of a design that cannot reach the workspace (twice the largest
+#: compressed violation, log(1 + VIOLATION_CAP)): see :meth:`Evaluation.active_constraint_vector`
+UNASSEMBLABLE_RANK = 2.0 * math.log1p(VIOLATION_CAP)
 
 GCI_MEASURES = ("mean", "area")
 
@@ -318,9 +322,26 @@ class Evaluation:
         return not self.violated
 
     def active_constraint_vector(self) -> Array:
-        """The active constraints as a float array, for the optimizer (pymoo's G, <= 0 feasible)."""
+        """The active constraints as the optimizer sees them (pymoo's G, <= 0 feasible).
+
+        pymoo ranks infeasible designs by the sum of their positive violations, so the raw values would let a
+        design with one huge violation (a deflection 5000 times the limit) rank below one that cannot even be
+        assembled. The optimizer therefore sees each positive violation compressed, log(1 + g) (the order of
+        each constraint is kept, and no single one swamps the others), and, for a design that cannot reach the
+        workspace (g3 > 0), g4..g7 at :data:`UNASSEMBLABLE_RANK`, above any compressed violation of an
+        assemblable design: every assemblable design ranks before every unassemblable one, and among the
+        latter g3 (continuous) leads the search back. Feasibility (all <= 0) is unchanged.
+        """
         vals = self.constraint_values
-        return np.array([float(vals[n]) for n in self.active], dtype=float)  # type: ignore[arg-type]
+        unreachable = (vals["g3"] or 0.0) > 0.0
+        out = []
+        for n in self.active:
+            g = float(vals[n])  # type: ignore[arg-type]
+            if unreachable and n in ("g4", "g5", "g6", "g7"):
+                out.append(UNASSEMBLABLE_RANK)
+            else:
+                out.append(math.log1p(g) if g > 0.0 else g)
+        return np.array(out, dtype=float)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict: variables, objectives, constraints, feasible, violated, active, diagnostics."""
@@ -485,7 +506,7 @@ class Evaluator:
         r_sin = design.R * math.sin(design.alpha1)
         g["g1"] = 1.0 - r_sin / cs.R0
         g["g2"] = 1.0 - float(gap[k_gap]) / cs.gap_min
-        g3 = max(max_miss, traj_miss or 0.0)
+        g3 = max(max_miss, traj_miss or 0.0) / math.pi  # normalized: the miss angle is at most pi
         g["g3"] = g3
         reachable = g3 <= 0.0
         diag: dict[str, Any] = {

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .commands._common import atomic_write_text
+from .atomic import atomic_write_text
 from .design import Design
 from .errors import AssemblyError, ConfigError
 from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties

@@ -806,7 +806,7 @@ def record_design(
         SpmError: unreachable motion, open loop, or a missing/failed browser when pictures are asked for.
     """
     from . import render
-    from .commands._common import atomic_write_text
+    from .atomic import atomic_write_text
 
     if isinstance(trajectory, tuple):
         t, Q, *rest = trajectory
@@ -823,16 +823,20 @@ def record_design(
         out_html, out_html.stat().st_size, len(frames.t), frames.fps, span, frames.closure_error, frames.motion_fps
     )
     start = time.perf_counter()
-    if png is not None:
-        when = 0.25 * span if poster_time is None else float(poster_time)
-        result.png = render.render_at(out_html, png, when, window_size=window_size)
-        if log:
-            log(f"poster at t = {when:.2f} s: {result.png}")
-    if frames_dir is not None:
-        result.frames_dir = Path(frames_dir)
-        result.frame_files = render.render_frames(
-            out_html, frames_dir, frames.playback_times, window_size=window_size, log=log
-        )
+    try:
+        if png is not None:
+            when = 0.25 * span if poster_time is None else float(poster_time)
+            result.png = render.render_at(out_html, png, when, window_size=window_size)
+            if log:
+                log(f"poster at t = {when:.2f} s: {result.png}")
+        if frames_dir is not None:
+            result.frames_dir = Path(frames_dir)
+            result.frame_files = render.render_frames(
+                out_html, frames_dir, frames.playback_times, window_size=window_size, log=log
+            )
+    except BaseException:
+        out_html.unlink(missing_ok=True)  # no half-done recording: the pictures asked for failed
+        raise
     result.render_seconds = time.perf_counter() - start
     return result
 
@@ -872,7 +876,7 @@ def write_index_html(
     Returns:
         The index path. All links are relative; the page loads nothing from the network.
     """
-    from .commands._common import atomic_write_text
+    from .atomic import atomic_write_text
 
     root = Path(results_dir)
     if recordings is None:

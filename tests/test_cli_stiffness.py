@@ -41,7 +41,7 @@ def _run_json(path: Path, orientation: list[float], capsys: pytest.CaptureFixtur
 
 
 def test_json_structure_and_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    text = DESIGN_TOML + "\n[workspace]\nn_phi = 4\nn_tilt = 3\nn_sigma = 4\ntilt_max_deg = 30.0\nother = 1\n"
+    text = DESIGN_TOML + "\n[workspace]\nn_phi = 4\nn_tilt = 3\nn_sigma = 4\ntilt_max_deg = 30.0\n"
     text += '\n[stiffness]\nmoment_set = "axes"\nactuator_stiffness = "inf"\nE = 200e9\n'
     out = _run_json(_write(tmp_path, text), [30.0, 20.0, 10.0], capsys)
     assert set(out) == {"orientation_deg", "stiffness", "compliance", "worst_deflection", "moment_set"}
@@ -122,3 +122,9 @@ def test_through_the_cli_main(tmp_path: Path) -> None:
     )
     assert err.returncode == 2
     assert "stiffness.bogus: unknown key" in err.stderr and len(err.stderr.strip().splitlines()) == 1
+
+
+def test_workspace_section_is_validated_like_the_evaluation(tmp_path: Path) -> None:
+    path = _write(tmp_path, DESIGN_TOML + "\n[workspace]\nn_phi = 4\nother = 1\n")
+    with pytest.raises(ConfigError, match="workspace.other"):
+        cmd.run(argparse.Namespace(config=str(path), orientation=[0.0, 0.0, 0.0], json=True))

@@ -327,3 +327,57 @@ def test_rotated_compliance_gives_the_full_grid_deflections(moment_set: str, gri
         per = {tuple(np.round(p, 9)): v for p, v in zip(ws.grid(), ref.per_point, strict=True)}
         assert per[tuple(np.round(at_t, 9))][:3].max() == pytest.approx(trans.max(), rel=1e-12)
         assert per[tuple(np.round(at_r, 9))][3:].max() == pytest.approx(rot.max(), rel=1e-12)
+
+
+def test_optimizer_ranks_every_assemblable_design_before_every_unassemblable_one() -> None:
+    """pymoo ranks infeasible designs by the sum of positive G: a reachable design with a huge violation
+    (tiny section a: deflections thousands of times the limit) must still rank before a design that
+    cannot be assembled, and among the unassemblable ones the smaller closure miss ranks first."""
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(trajectory_samples=20)))
+
+    def cv(x: tuple[float, ...]) -> float:
+        return float(np.clip(ev.evaluate_variables(x).active_constraint_vector(), 0.0, None).sum())
+
+    weak = (47.2, 91.7, 88.4, 0.005, 0.30)  # reachable, thin links: g5 far above its limit
+    e_weak = ev.evaluate_variables(weak)
+    assert e_weak.constraint_values["g3"] == 0.0 and e_weak.constraint_values["g5"] > 100.0
+    near = (60.0, 80.0, 80.0, 0.01, 0.2)  # almost assemblable
+    far = (60.0, 50.0, 80.0, 0.01, 0.2)  # far from assemblable
+    g3_near = ev.evaluate_variables(near).constraint_values["g3"]
+    g3_far = ev.evaluate_variables(far).constraint_values["g3"]
+    assert 0.0 < g3_near < g3_far <= 1.0  # normalized miss angle
+    assert cv(weak) < cv(near) < cv(far)
+    # feasibility is unchanged by the transformation
+    for x in (weak, near, TABLE5["ID-I"]["x"]):
+        e = ev.evaluate_variables(x)
+        assert e.feasible == bool(np.all(e.active_constraint_vector() <= 0.0))
+
+
+def test_g7_against_virtual_power_torques_written_in_the_tests() -> None:
+    """g7 = max(|tau| + |J^-T m|)/T_max - 1, with tau from the virtual-power formulation of
+    tests/test_dynamics.py (no Pinocchio) and J^-T m from the paper's Eqs. 7-8 written here."""
+    from test_dynamics import _virtual_power_torques
+
+    from spm_pin import kinematics as K
+    from spm_pin.dynamics import eq30_orientation
+
+    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
+    n = 41
+    cs = ConstraintSettings(trajectory_samples=n, active=("g1", "g2", "g3", "g4", "g7"))
+    e = Evaluator(EvaluationSettings(workspace=SMALL, constraints=cs)).evaluate(design)
+    m = np.array([5.0, 5.0, 5.0])
+    peak = 0.0
+    for which in (1, 2):
+        ts = np.linspace(0.0, 2.0 * np.pi, n)
+        ang = eq30_orientation(which, ts)[0]
+        for tk, a in zip(ts, ang, strict=True):
+            Q = K.orientation_matrix(*a)[0]
+            ik = K.inverse_kinematics(design, Q[None])
+            v, w = ik.v[0], ik.w[0]
+            A = np.cross(v, w)
+            b = np.array([np.cross([0.0, 0.0, -1.0], v[i]) @ w[i] for i in range(3)])
+            J = A / b[:, None]
+            tau_ext = np.linalg.solve(J.T, m)
+            tau = _virtual_power_torques(design, which, float(tk))
+            peak = max(peak, float(np.max(np.abs(tau) + np.abs(tau_ext))))
+    assert e.constraint_values["g7"] == pytest.approx(peak / 15.0 - 1.0, rel=1e-6)

@@ -251,14 +251,17 @@ def test_conditioning_depends_only_on_tilt_and_sigma_minus_phi(id1: Design) -> N
     np.testing.assert_allclose(ic(ori), ic(moved), atol=1e-12)
 
 
-def test_unit_gaps_are_azimuth_distances() -> None:
-    theta = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, -0.2]])
+def test_unit_gaps_are_azimuth_distances(id1: Design) -> None:
+    """Sliding unit i sits at the azimuth of v_i on the guide; the gap is the shortest arc between neighbours
+    (computed here from the axes with atan2, not from the code's azimuth formula)."""
+    theta = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, -0.2], [1.0, 1.2, 2.9]])
     gaps = kin.min_unit_gap(theta)
     assert gaps[0] == pytest.approx(2 * np.pi / 3)
-    az = np.degrees(np.pi / 2 + kin.ETA - theta[1]) % 360
-    d = sorted(az)
-    expected = min(d[1] - d[0], d[2] - d[1], 360 - d[2] + d[0])
-    assert np.degrees(gaps[1]) == pytest.approx(expected)
+    V = kin.v_axes(id1, theta)
+    for k in range(3):
+        az = sorted(math.degrees(math.atan2(V[k, i, 1], V[k, i, 0])) % 360 for i in range(3))
+        expected = min(az[1] - az[0], az[2] - az[1], 360 - az[2] + az[0])
+        assert np.degrees(gaps[k]) == pytest.approx(expected)
 
 
 def test_unreachable_orientation_names_it() -> None:

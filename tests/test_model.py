@@ -3,9 +3,6 @@ mechanism state -> (q, v, a) maps."""
 
 from __future__ import annotations
 
-import importlib.util
-import time
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -15,8 +12,6 @@ from spm_pin.design import Design
 from spm_pin.dynamics import eq30_trajectory
 from spm_pin.inertia import STUB_MASS, mass_properties
 from spm_pin.model import SpmModel, joint_name
-
-HAVE_URDF = importlib.util.find_spec("spm_pin.urdf") is not None
 
 
 def _id1() -> Design:
@@ -122,23 +117,18 @@ def test_inertia_about_o_in_world_matches_design_frames() -> None:
         np.testing.assert_allclose(Y.lever, H @ mp.slider.com, atol=1e-14)
 
 
-def test_update_in_place_equals_fresh_build_and_is_fast() -> None:
+def test_update_in_place_equals_fresh_build() -> None:
+    """The fast path (update in place; timed in benchmarks/bench_dynamics.py) gives the freshly built model."""
     spm = SpmModel.build(_table1())
     d = _id1()
-    times = []
-    for _ in range(20):
-        t0 = time.perf_counter()
-        spm.update(d)
-        times.append(time.perf_counter() - t0)
+    spm.update(d)
     _assert_same_model(spm.model, SpmModel.build(d).model)
     fresh = SpmModel.build(d)
     for cm_a, cm_b in zip(spm.constraint_models, fresh.constraint_models, strict=True):
         np.testing.assert_allclose(cm_a.joint1_placement.homogeneous, cm_b.joint1_placement.homogeneous, atol=1e-15)
         np.testing.assert_allclose(cm_a.joint2_placement.homogeneous, cm_b.joint2_placement.homogeneous, atol=1e-15)
-    assert float(np.median(times)) < 5e-3
 
 
-@pytest.mark.skipif(not HAVE_URDF, reason="spm_pin.urdf (the URDF template path) does not exist yet")
 def test_urdf_path_gives_the_same_model() -> None:
     for d in (_id1(), Design.from_degrees(60.0, 75.0, 75.0, 0.010, 0.11, working_mode=(1, -1, 1))):
         _assert_same_model(SpmModel.build(d).model, SpmModel.from_urdf(d).model, tol=1e-12)

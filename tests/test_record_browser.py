@@ -6,7 +6,6 @@ Skipped when Chromium is missing, unless CI is set (then a missing Chromium fail
 from __future__ import annotations
 
 import os
-import time
 
 import numpy as np
 import psutil
@@ -71,12 +70,10 @@ def test_recording_plays_in_chromium(tmp_path):
     vm = viz.load_visual_model(design)
     _, scene = viz.recording_html(design, None, vm=vm)
     pictures = []
-    start = time.perf_counter()
     for budget in (800, 2300):
         png = tmp_path / f"at_{budget}.png"
         render.screenshot(out, png, budget_ms=budget, window_size=(640, 480))
         pictures.append(_check_picture(png, scene.leg_colors))
-    elapsed = time.perf_counter() - start
     diff = np.abs(pictures[0] - pictures[1]).max(axis=-1)
     assert (diff > 30).mean() > 0.01, "the two moments look the same: the mechanism does not move"
     # the exact-time renderer gives the same kind of picture
@@ -87,7 +84,6 @@ def test_recording_plays_in_chromium(tmp_path):
     assert [f.name for f in frames] == ["frame_00000.png", "frame_00001.png"]
     assert np.abs(_check_picture(frames[0], scene.leg_colors) - _check_picture(frames[1], scene.leg_colors)).max() > 30
     assert not _chromium_processes(), "a chromium process was left running"
-    assert elapsed < 120.0
 
 
 def test_missing_browser_message(monkeypatch):

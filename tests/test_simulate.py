@@ -151,3 +151,28 @@ def test_simulate_validation_without_simulation_section_fails_cleanly(
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "simulation" in err
     assert not out.exists()
+
+
+def test_forward_replay_that_loses_the_motion_exits_3(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Coarse torque samples replayed open loop over a whole period cannot follow the motion (DESIGN.md 3b):
+    the command says when it lost it and exits 3; a small PD on the inputs follows it."""
+    flags = ["--alpha1", "47.2", "--alpha2", "91.7", "--beta", "88.4", "--a", "0.012", "--R", "0.1659"]
+    out = tmp_path / "lost"
+    assert main(["simulate", *flags, "--trajectory", "1", "--samples", "40", "--forward", "--out", str(out)]) == 3
+    assert "lost the prescribed motion at t =" in capsys.readouterr().err
+    info = json.loads((out / "summary.json").read_text())["forward"]
+    assert info["tracking_lost_at_s"] is not None and info["max_input_error_rad"] > 0.01
+    out2 = tmp_path / "pd"
+    args = ["simulate", *flags, "--trajectory", "1", "--samples", "629", "--forward", "--pd", "50", "2"]
+    assert main([*args, "--out", str(out2)]) == 0
+    info2 = json.loads((out2 / "summary.json").read_text())["forward"]
+    assert info2["tracking_lost_at_s"] is None and info2["max_input_error_rad"] < 1e-3
+    assert info2["pd_share"] < 0.01  # the PD only corrects: the feed-forward torques carry the motion
+
+
+def test_unwritable_output_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["simulate", str(STUDY), "--out", str(blocker / "sub")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "error" in err

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import signal
 import struct
 import subprocess
@@ -264,12 +263,15 @@ def test_toml_writer_round_trips() -> None:
     assert tomllib.loads(toml_text(data, header="hello")) == data
 
 
-@pytest.mark.skipif(os.environ.get("SPM_PIN_SLOW") != "1", reason="set SPM_PIN_SLOW=1 to run the quick study")
-def test_quick_study_under_20_s(tmp_path: Path) -> None:
+def test_quick_study_runs_end_to_end(tmp_path: Path) -> None:
+    """The shipped quick study (timed in benchmarks/bench_study.py), posters off: it must run and find designs."""
     root = Path(__file__).resolve().parent.parent / "studies"
-    t0 = time.perf_counter()
-    assert cli.main(["study", "run", str(root / "wu2014-quick.toml"), "--out", str(tmp_path / "q"), "--quiet"]) == 0
-    assert time.perf_counter() - t0 < 20.0
+    cfg = tmp_path / "quick.toml"
+    cfg.write_text((root / "wu2014-quick.toml").read_text().replace("poster = true", "poster = false"))
+    assert cli.main(["study", "run", str(cfg), "--out", str(tmp_path / "q"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "q" / "summary.json").read_text())
+    assert summary["complete"] and summary["evaluations"] == 16 * 15
+    assert summary["pareto_feasible"] and summary["pareto_size"] >= 1
 
 
 def test_default_results_folder_and_generation_override(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -123,7 +123,8 @@ def test_check_urdf_accepts_export(tmp_path: Path, id1: Design) -> None:
 
 
 def test_yourdfpy_loads(tmp_path: Path, id1: Design) -> None:
-    yourdfpy = pytest.importorskip("yourdfpy")
+    import yourdfpy
+
     path = export_urdf(id1, tmp_path / "spm.urdf")
     robot = yourdfpy.URDF.load(str(path))
     assert sorted(robot.actuated_joint_names) == sorted(JOINTS)

@@ -40,14 +40,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--moment-set", choices=("box", "axes"), help="override [stiffness] moment_set")
 
 
-def _paper_values(cfg: Mapping[str, Any], design: Any, wanted: bool) -> tuple[str, dict[str, float]] | None:
+def _paper_values(
+    cfg: Mapping[str, Any], design: Any, wanted: bool, overridden: bool = False
+) -> tuple[str, dict[str, float]] | None:
+    """The paper's values to print beside the evaluation: the config's [paper] table (unless design flags
+    changed the design away from it), else the Table 5 entry the design matches (with ``--paper``)."""
     tab = cfg.get("paper")
     if tab is not None:
         if not isinstance(tab, Mapping):
             raise ConfigError("paper", "must be a table")
         check_keys(tab, _PAPER_KEYS, "paper")
         vals = {k: get_float(tab, k, "paper", lo=0.0) for k in _PAPER_KEYS[1:] if k in tab}
-        return get_str(tab, "name", "paper", "paper"), vals
+        name = get_str(tab, "name", "paper", "paper")
+        ref = paper_reference(design)
+        if ref is not None or not overridden:
+            return name, vals
+        # the design flags changed the config's design: its [paper] row no longer describes it
     if not wanted:
         return None
     ref = paper_reference(design)
@@ -129,11 +137,14 @@ def _deg(v: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     """Evaluate and print."""
     design, cfg = design_and_config(args)
+    overridden = bool(args.config) and any(
+        getattr(args, n, None) is not None for n in ("alpha1", "alpha2", "beta", "a", "R", "working_mode")
+    )
     if args.moment_set:
         cfg = dict(cfg)
         cfg["stiffness"] = {**cfg.get("stiffness", {}), "moment_set": args.moment_set}
     settings = EvaluationSettings.from_config(cfg)
-    paper = _paper_values(cfg, design, args.paper)
+    paper = _paper_values(cfg, design, args.paper, overridden)
     ev = Evaluator(settings, design).evaluate(design)
     if args.json:
         out = ev.to_dict()

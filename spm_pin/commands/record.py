@@ -63,10 +63,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Record; print what was written (sizes, frame rates, render time)."""
+    from ..errors import ConfigError
     from ..viz import record_design, scenario_motion
 
+    w, h = args.size
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise ConfigError("--size", f"W and H must lie in [16, 8192] px, got {w} {h}")
     design, cfg = design_and_config(args)
     trajectory, slowdown = scenario_motion(design, cfg, args.trajectory, fps=args.fps, slowdown=args.slowdown)
+    span = float(trajectory.t[-1] - trajectory.t[0])
+    if args.duration is not None and args.duration > span + 1e-9:
+        raise ConfigError(
+            "--duration", f"must lie in (0, {span:.4g}] s (the length of the motion), got {args.duration:g}"
+        )
 
     def log(msg: str) -> None:
         print(f"spm-pin record: {msg}", file=sys.stderr)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -41,12 +42,16 @@ from ..dynamics import (
     replay_forward,
     validation_motion,
 )
-from ._common import add_design_arguments, atomic_write, atomic_write_text, design_and_config
+from ._common import add_design_arguments, design_and_config, finite_float
 
 NAME = "simulate"
 HELP = "simulate a design: the validation motion (Sec. 5.1) or an Eq. 30 trajectory, torques and forward dynamics"
 
 CSV_HEADER = "t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3"
+#: largest integration step of ``--forward`` [s]; the output samples are split into substeps
+MAX_FORWARD_STEP = 1e-3
+#: exit status when the forward replay diverged (outputs are written up to the divergence)
+EXIT_DIVERGED = 3
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,11 +66,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--samples", type=int, default=629, help="samples over [0, 2 pi] s for --trajectory 1|2")
     parser.add_argument(
-        "--moment", type=float, nargs=3, metavar=("MX", "MY", "MZ"), help="external moment [N m], base frame"
+        "--moment", type=finite_float, nargs=3, metavar=("MX", "MY", "MZ"), help="external moment [N m], base frame"
     )
     parser.add_argument("--forward", action="store_true", help="also integrate the torque-driven forward dynamics")
     parser.add_argument(
-        "--pd", type=float, nargs=2, metavar=("KP", "KD"), default=(0.0, 0.0), help="PD on the inputs for --forward"
+        "--pd",
+        type=finite_float,
+        nargs=2,
+        metavar=("KP", "KD"),
+        default=(0.0, 0.0),
+        help="PD on the inputs for --forward [N m/rad, N m s/rad]",
     )
 
 
@@ -82,7 +92,7 @@ def _table(t: np.ndarray, theta_in: np.ndarray, orientation: np.ndarray, tau: np
     return buf.getvalue()
 
 
-def write_plot(result: ValidationResult, path: Path) -> None:
+def write_plot(result: ValidationResult, path: Path | io.BytesIO) -> None:
     """Two panels: platform angles (rad) and actuator torques (N m) against time."""
     import matplotlib
 
@@ -162,17 +172,28 @@ def run(args: argparse.Namespace) -> int:
     info["external_moment_Nm"] = list(moment)
     replay: ReplayResult | None = None
     if args.forward:
-        replay = replay_forward(design, result.trajectory, result.torques, moment, tuple(args.pd))
+        dt_out = float(result.trajectory.t[1] - result.trajectory.t[0])
+        substeps = max(1, int(np.ceil(dt_out / MAX_FORWARD_STEP - 1e-9)))  # integrate at <= 1 ms
+        replay = replay_forward(design, result.trajectory, result.torques, moment, tuple(args.pd), substeps)
         info["forward"] = replay.summary()
-    out: Path = args.out
-    atomic_write_text(out / "trajectory.csv", csv_text(result))
+    # everything is computed (the plot rendered in memory) before the first file is written
+    files: dict[str, bytes] = {"trajectory.csv": csv_text(result).encode()}
     if replay is not None:
         f = replay.forward
         from ..kinematics import orientation_angles
 
-        atomic_write_text(out / "forward.csv", _table(f.t, f.theta_in, orientation_angles(f.Q), f.tau))
-    atomic_write(out / "motion.png", lambda p: write_plot(result, p))
-    atomic_write_text(out / "summary.json", json.dumps(info, indent=2) + "\n")
+        files["forward.csv"] = _table(
+            f.t[::substeps], f.theta_in[::substeps], orientation_angles(f.Q[::substeps]), f.tau[::substeps]
+        ).encode()
+    png = io.BytesIO()
+    write_plot(result, png)
+    files["motion.png"] = png.getvalue()
+    files["summary.json"] = (json.dumps(info, indent=2, allow_nan=False) + "\n").encode()
+    out: Path = args.out
+    from ..atomic import atomic_write_bytes
+
+    for name, data in files.items():
+        atomic_write_bytes(out / name, data)
     if replay is not None:
         fs = info["forward"]
         print(
@@ -180,12 +201,16 @@ def run(args: argparse.Namespace) -> int:
             f"{fs['max_orientation_error_rad']:.2e} rad, closure drift {fs['max_closure_drift_m']:.1e} m / "
             f"{fs['max_closure_drift_rad']:.1e} rad, PD share {fs['pd_share']:.1e}"
         )
-        if fs["diverged_at_s"] is not None:
+        lost = fs["diverged_at_s"] if fs["diverged_at_s"] is not None else fs["tracking_lost_at_s"]
+        if lost is not None:
             print(
-                f"forward dynamics diverged at t = {fs['diverged_at_s']:.4f} s (the open-loop replay is unstable: "
-                "the external moment acts as a negative stiffness); the figures cover the run up to there; "
-                "try --pd 50 2"
+                f"spm-pin simulate: forward dynamics lost the prescribed motion at t = {lost:.4f} s (inputs off by "
+                "more than 0.01 rad; an open-loop replay is unstable: the external moment acts as a negative "
+                "stiffness); try --pd 50 2",
+                file=sys.stderr,
             )
+            print(f"wrote {', '.join(str(out / n) for n in files)}")
+            return EXIT_DIVERGED
     for ev in result.serial_events:
         print(
             f"serial singularity: leg {ev['leg']} changes working mode {ev['from_mode']:+d} -> "
@@ -193,5 +218,5 @@ def run(args: argparse.Namespace) -> int:
         )
     if result.parallel_event is not None:
         print(f"stopped: {result.parallel_event['message']}")
-    print(f"wrote {out / 'trajectory.csv'}, {out / 'motion.png'}, {out / 'summary.json'}")
+    print(f"wrote {', '.join(str(out / n) for n in files)}")
     return 0

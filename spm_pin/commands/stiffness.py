@@ -10,10 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from ..config import design_from_config, get_float, get_int, load_toml
 from ..errors import ConfigError
-from ..kinematics import workspace_grid
 from ..stiffness import StiffnessSettings, cartesian_compliance, cartesian_stiffness, worst_deflections
+from ._common import add_design_arguments, design_and_config
 
 NAME = "stiffness"
 HELP = "Cartesian stiffness K and compliance K^-1 at O (Appendix B) and worst deflections (Eqs. 27, 28)"
@@ -31,7 +30,7 @@ def _finite_float(text: str) -> float:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CONFIG, ``--orientation PHI THETA SIGMA`` [deg] (default home 0 0 0), ``--json``."""
-    parser.add_argument("config", help="TOML config with [design] (and optionally [stiffness], [workspace])")
+    add_design_arguments(parser)
     parser.add_argument(
         "--orientation",
         type=_finite_float,
@@ -44,17 +43,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def grid_from_config(cfg: Mapping[str, Any]) -> np.ndarray:
-    """The workspace grid (n, 3) [rad] of a config's [workspace] table (n_phi, n_tilt, n_sigma,
-    tilt_max_deg; default 12 x 10 x 12, tilt <= 45 deg). Other keys of the table are left to their owner."""
+    """The workspace grid (n, 3) [rad] of a config's [workspace] table, parsed by its owner
+    (:class:`spm_pin.evaluate.WorkspaceSettings`: default 12 x 10 x 12, tilt <= 45 deg)."""
+    from ..evaluate import WorkspaceSettings
+
     ws = cfg.get("workspace", {})
     if not isinstance(ws, Mapping):
         raise ConfigError("workspace", "must be a table")
-    return workspace_grid(
-        get_int(ws, "n_phi", "workspace", 12, lo=1),
-        get_int(ws, "n_tilt", "workspace", 10, lo=1),
-        get_int(ws, "n_sigma", "workspace", 12, lo=1),
-        math.radians(get_float(ws, "tilt_max_deg", "workspace", 45.0, lo=0.0, hi=180.0)),
-    )
+    return WorkspaceSettings.from_table(ws).grid()
 
 
 def _matrix_text(M: np.ndarray) -> str:
@@ -63,8 +59,7 @@ def _matrix_text(M: np.ndarray) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Compute and print; errors are raised as :class:`spm_pin.errors.SpmError` subclasses."""
-    cfg = load_toml(args.config)
-    design = design_from_config(cfg)
+    design, cfg = design_and_config(args)
     settings = StiffnessSettings.from_table(cfg.get("stiffness", {}))
     grid = grid_from_config(cfg)
     ori_deg = [float(x) for x in args.orientation]

@@ -135,16 +135,21 @@ def _terminate(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt  # SIGTERM stops like Ctrl-C: checkpoint kept, workers shut down
 
 
-def _run_or_resume(state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace) -> int:
+def _run_or_resume(
+    state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace, backend: Any = None
+) -> int:
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        return _run_with_backend(state, config, out, args)
+        return _run_with_backend(state, config, out, args, backend)
     finally:
         signal.signal(signal.SIGTERM, previous)
 
 
-def _run_with_backend(state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace) -> int:
-    backend = make_backend(config.evaluation, config.template, config.parallel)
+def _run_with_backend(
+    state: StudyState, config: StudyConfig, out: Path, args: argparse.Namespace, backend: Any = None
+) -> int:
+    if backend is None:
+        backend = make_backend(config.evaluation, config.template, config.parallel)
     try:
         if not args.quiet:
             print(
@@ -193,12 +198,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
         except _SpmError as err:  # said now, not after the search; the recordings are still written
             print(f"spm-pin study: warning: posters will be skipped: {err}", file=sys.stderr)
     state = new_state(config)  # before creating the folder: any error leaves nothing behind
-    out.mkdir(parents=True, exist_ok=True)
+    backend = make_backend(config.evaluation, config.template, config.parallel)  # a bad scheduler fails here
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except BaseException:
+        backend.close()
+        raise
     from ..atomic import atomic_write_text
 
     atomic_write_text(out / "config.toml", toml_text(cfg, header=f"spm_pin study {config.name}: the config as run"))
     write_checkpoint(out, state)
-    return _run_or_resume(state, config, out, args)
+    return _run_or_resume(state, config, out, args, backend)
 
 
 def _cmd_resume(args: argparse.Namespace) -> int:
@@ -214,7 +224,7 @@ def _cmd_resume(args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Dispatch to ``run`` or ``resume``."""
-    np.seterr(all="ignore")
-    if args.study_command == "run":
-        return _cmd_run(args)
-    return _cmd_resume(args)
+    with np.errstate(all="ignore"):  # candidate designs near singularities: handled, not worth a warning
+        if args.study_command == "run":
+            return _cmd_run(args)
+        return _cmd_resume(args)
