@@ -309,16 +309,19 @@ def trajectory_torques(
     which: int,
     n_samples: int = 200,
     external_moment: Sequence[float] = (5.0, 5.0, 5.0),
+    num_threads: int | None = None,
 ) -> TorqueResult:
     """Actuator torques along Eq. 30 trajectory ``which`` with an external moment (base frame) [N m].
 
-    For the optimizer's g7 (``tau_a_max``); reuses the module's cached model structure.
+    For the optimizer's g7 (``tau_a_max``); reuses the module's cached model structure. ``num_threads``
+    of ``rneaInParallel`` (default all cores); use 1 inside worker processes, where all cores are busy
+    (``rneaInParallel`` then costs about 20 times more than one thread for 200 samples).
 
     Raises:
         UnreachableError: the trajectory leaves the reachable set (no NaN is ever returned).
     """
     traj = eq30_trajectory(design, which, n_samples)
-    res = inverse_dynamics(cached_model(design), traj, external_moment)
+    res = inverse_dynamics(cached_model(design), traj, external_moment, num_threads=num_threads)
     if not (np.all(np.isfinite(res.tau))):
         k = int(np.argmax(~np.all(np.isfinite(res.tau), axis=1)))
         raise UnreachableError(np.degrees(traj.orientation[k]), 1, 0.0)

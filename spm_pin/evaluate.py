@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 
 from .config import check_keys, get_float, get_int, get_str, get_vector
 from .design import Design
-from .errors import ConfigError, SpmError, UnreachableError
+from .errors import ConfigError, SpmError
 from .inertia import total_mass
 from .kinematics import (
     IKResult,
@@ -623,20 +623,10 @@ class Evaluator:
 
 
 def trajectory_torques_1thread(design: Design, which: int, n_samples: int, external_moment: Sequence[float]) -> Any:
-    """:func:`spm_pin.dynamics.trajectory_torques` on one thread.
-
-    The dynamics module's default, ``rneaInParallel`` over all cores, costs about 20 times more than one
-    thread for 200 samples when the cores are busy, as they are with one worker process per core; the
-    result is identical. Raises :class:`spm_pin.errors.UnreachableError` like ``trajectory_torques``.
-    """
+    """:func:`spm_pin.dynamics.trajectory_torques` on one thread (the evaluation runs one process per core)."""
     from . import dynamics
 
-    traj = dynamics.eq30_trajectory(design, which, n_samples)
-    res = dynamics.inverse_dynamics(dynamics.cached_model(design), traj, external_moment, num_threads=1)
-    if not np.all(np.isfinite(res.tau)):
-        k = int(np.argmax(~np.all(np.isfinite(res.tau), axis=1)))
-        raise UnreachableError(np.degrees(traj.orientation[k]), 1, 0.0)
-    return res
+    return dynamics.trajectory_torques(design, which, n_samples, external_moment, num_threads=1)
 
 
 def _torque_peak(res: Any) -> tuple[float, int, float]:
