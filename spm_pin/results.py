@@ -253,6 +253,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
     ``state`` is a finished :class:`spm_pin.study.StudyState`, ``config`` its
     :class:`spm_pin.problem.StudyConfig`. Returns the summary.
     """
+    import dataclasses
     import platform
     from pathlib import Path
 
@@ -377,18 +378,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
             "python": platform.python_version(),
         },
         "backend": backend_description,
-        "algorithm": {
-            k: getattr(config.algorithm, k)
-            for k in (
-                "population",
-                "generations",
-                "crossover_prob",
-                "crossover_eta",
-                "crossover_var_prob",
-                "mutation_eta",
-                "mutation_prob",
-            )
-        },
+        "algorithm": dataclasses.asdict(config.algorithm),
         "generations_done": state.generation,
         "evaluations": state.n_evaluations,
         "wall_time_s": state.wall_time,

@@ -54,6 +54,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from .design import Design
 from .errors import SpmError
+from .model import ClosureResidual
 
 __all__ = [
     "ROOT",
@@ -213,24 +214,6 @@ class VisualModel:
     model: pin.Model
     visual_model: pin.GeometryModel
     spm: Any
-
-
-@dataclass
-class ClosureResidual:
-    """Distance [m] and relative rotation angle [rad] between the closure frames, (n, 2) each."""
-
-    position: Array
-    rotation: Array
-
-    @property
-    def max_position(self) -> float:
-        """Largest distance [m]."""
-        return float(np.max(self.position)) if self.position.size else 0.0
-
-    @property
-    def max_rotation(self) -> float:
-        """Largest rotation angle [rad]."""
-        return float(np.max(self.rotation)) if self.rotation.size else 0.0
 
 
 class ClosedLoop:

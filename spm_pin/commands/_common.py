@@ -10,7 +10,14 @@ from ..config import design_from_table, load_toml
 from ..design import Design
 from ..errors import ConfigError
 
-__all__ = ["add_design_arguments", "design_and_config", "atomic_write_text", "atomic_write", "finite_float"]
+__all__ = [
+    "positive_float",
+    "add_design_arguments",
+    "design_and_config",
+    "atomic_write_text",
+    "atomic_write",
+    "finite_float",
+]
 
 
 def finite_float(text: str) -> float:
@@ -21,6 +28,14 @@ def finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if val != val or val in (float("inf"), float("-inf")):
         raise argparse.ArgumentTypeError(f"must be finite: {text!r}")
+    return val
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    val = finite_float(text)
+    if val <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0: {text!r}")
     return val
 
 

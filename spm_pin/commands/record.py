@@ -12,17 +12,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_design_arguments, design_and_config, finite_float
+from ._common import add_design_arguments, design_and_config, finite_float, positive_float
 
 NAME = "record"
 HELP = "record a self-contained HTML animation of a design along a trajectory (optionally PNGs)"
-
-
-def _positive(text: str) -> float:
-    val = finite_float(text)
-    if val <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0: {text!r}")
-    return val
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,13 +38,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="animation time of the poster [s] (default: a quarter of the animation)",
     )
     parser.add_argument("--frames", metavar="DIR", help="also render every frame as DIR/frame_NNNNN.png")
-    parser.add_argument("--fps", type=_positive, default=30.0, help="frames per second of playback (default 30)")
+    parser.add_argument("--fps", type=positive_float, default=30.0, help="frames per second of playback (default 30)")
     parser.add_argument(
-        "--duration", type=_positive, metavar="S", help="motion time to record [s] (default: the whole trajectory)"
+        "--duration", type=positive_float, metavar="S", help="motion time to record [s] (default: the whole trajectory)"
     )
     parser.add_argument(
         "--slowdown",
-        type=_positive,
+        type=positive_float,
         metavar="X",
         help="playback time per motion time (default 1; validation: >= 4 s of playback)",
     )

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -12,20 +11,10 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..stiffness import StiffnessSettings, cartesian_compliance, cartesian_stiffness, worst_deflections
-from ._common import add_design_arguments, design_and_config
+from ._common import add_design_arguments, design_and_config, finite_float
 
 NAME = "stiffness"
 HELP = "Cartesian stiffness K and compliance K^-1 at O (Appendix B) and worst deflections (Eqs. 27, 28)"
-
-
-def _finite_float(text: str) -> float:
-    try:
-        val = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(val):
-        raise argparse.ArgumentTypeError(f"must be finite: {text!r}")
-    return val
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_design_arguments(parser)
     parser.add_argument(
         "--orientation",
-        type=_finite_float,
+        type=finite_float,
         nargs=3,
         metavar=("PHI", "THETA", "SIGMA"),
         default=[0.0, 0.0, 0.0],

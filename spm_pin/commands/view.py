@@ -14,17 +14,10 @@ import signal
 import sys
 from types import FrameType
 
-from ._common import add_design_arguments, design_and_config, finite_float
+from ._common import add_design_arguments, design_and_config, positive_float
 
 NAME = "view"
 HELP = "live 3D view of a design in meshcat (plays a trajectory in a loop; Ctrl-C ends)"
-
-
-def _positive(text: str) -> float:
-    val = finite_float(text)
-    if val <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0: {text!r}")
-    return val
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,8 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     add_design_arguments(parser, config_required=True)
     parser.add_argument("--trajectory", default="1", choices=SCENARIOS, help="motion to play (default 1)")
-    parser.add_argument("--fps", type=_positive, default=30.0, help="frames per second (default 30)")
-    parser.add_argument("--slowdown", type=_positive, metavar="X", help="playback time per motion time")
+    parser.add_argument("--fps", type=positive_float, default=30.0, help="frames per second (default 30)")
+    parser.add_argument("--slowdown", type=positive_float, metavar="X", help="playback time per motion time")
     parser.add_argument("--loops", type=int, metavar="N", help="stop after N loops (default: until Ctrl-C)")
     parser.add_argument("--no-axes", action="store_true", help="do not draw the joint axes u_i, v_i, w_i")
 
