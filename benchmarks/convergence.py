@@ -1,24 +1,34 @@
 """Convergence of the paper's NSGA-II settings (40 x 200) against a reference front from 5x longer runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
+                                               [--out benchmarks/convergence.json]
 
-For every seed: one run with the config's settings (40 x 200) and one run ``factor`` times longer
-(40 x 1000). The reference front is the non-dominated set of the feasible fronts of all long runs; the
-hypervolumes use the config's reference point (mass 12 kg, MGCI 1.0). Prints the hypervolume of each
-short run, of the reference front, their ratio (target >= 98 %) and its spread over the seeds.
+For every seed s = 1..seeds, one run of ``factor`` times the config's generations (40 x 1000) with the
+config's algorithm settings; the feasible front of the population after the config's generations
+(40 x 200) is the short run's result. This is exactly the front of a separate 40 x 200 run with that
+seed: the termination criterion draws no random numbers and changes nothing else (checked with
+``--check``, which also runs the short runs separately and compares the fronts bitwise).
+The reference front is the non-dominated set of the feasible fronts of all long runs; the hypervolumes
+use the config's reference point (mass 12 kg, MGCI 1.0). Prints a markdown table (seed, HV of the
+40 x 200 front, ratio to the reference HV, HV of the long run) and the spread over the seeds (target:
+ratio >= 98 %), and writes the same figures to ``--out`` (JSON, written atomically).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import platform
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from spm_pin.atomic import atomic_write_text
 from spm_pin.problem import ParallelSettings, StudyConfig
 from spm_pin.results import non_dominated
 from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
@@ -26,10 +36,24 @@ from spm_pin.study import _front_objectives, hypervolume, make_backend, new_stat
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _run(config: StudyConfig, backend, tmp: Path) -> np.ndarray:
+def _run(config: StudyConfig, backend, tmp: Path, snapshot_at: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Front after the last generation, and after generation ``snapshot_at`` (or the last)."""
     state = new_state(config)
-    run_generations(state, config, backend, tmp)
-    return _front_objectives(state.algorithm)
+    snap: list[np.ndarray] = []
+
+    def progress(st, _wall: float) -> None:
+        if st.generation == snapshot_at:
+            snap.append(_front_objectives(st.algorithm).copy())
+
+    run_generations(state, config, backend, tmp, progress=progress)
+    final = _front_objectives(state.algorithm)
+    return final, (snap[0] if snap else final)
+
+
+def _relative(path: str) -> str:
+    """``path`` relative to the repository if it lies in it."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else path
 
 
 def main() -> None:
@@ -38,27 +62,44 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--factor", type=int, default=5, help="length of the reference runs / the config's")
     parser.add_argument("--workers", type=int, default=0, help="0 = all cores")
+    parser.add_argument("--out", default=str(ROOT / "benchmarks" / "convergence.json"), help="JSON results")
+    parser.add_argument("--check", action="store_true", help="also run each short run separately and compare")
     args = parser.parse_args()
     base = StudyConfig.from_file(args.config)
     base = dataclasses.replace(base, parallel=ParallelSettings(workers=args.workers))
     backend = make_backend(base.evaluation, base.template, base.parallel)
     gens = base.algorithm.generations
-    short_hv, long_fronts, short_fronts = [], [], []
+    long_gens = gens * args.factor
+    pop = base.algorithm.population
+    rows: list[dict] = []
+    long_fronts: list[np.ndarray] = []
     t0 = time.perf_counter()
     try:
         with tempfile.TemporaryDirectory() as tmp:
             for seed in range(1, args.seeds + 1):
                 cfg = dataclasses.replace(base, seed=seed)
-                F = _run(cfg, backend, Path(tmp))
-                short_fronts.append(F)
-                short_hv.append(hypervolume(F, base.hv_reference))
-                long_cfg = dataclasses.replace(
-                    cfg, algorithm=dataclasses.replace(cfg.algorithm, generations=gens * args.factor)
+                long_cfg = dataclasses.replace(cfg, algorithm=dataclasses.replace(cfg.algorithm, generations=long_gens))
+                t_seed = time.perf_counter()
+                F_long, F = _run(long_cfg, backend, Path(tmp), snapshot_at=gens)
+                if args.check:
+                    F_sep, _ = _run(cfg, backend, Path(tmp))
+                    if F_sep.shape != F.shape or not np.array_equal(F_sep, F):
+                        raise SystemExit(f"seed {seed}: the separate {gens}-generation run differs from the snapshot")
+                long_fronts.append(F_long)
+                rows.append(
+                    {
+                        "seed": seed,
+                        "hv": hypervolume(F, base.hv_reference),
+                        "n_front": len(F),
+                        "hv_long": hypervolume(F_long, base.hv_reference),
+                        "n_front_long": len(F_long),
+                        "wall_s": time.perf_counter() - t_seed,
+                    }
                 )
-                long_fronts.append(_run(long_cfg, backend, Path(tmp)))
                 print(
-                    f"seed {seed}: HV {short_hv[-1]:.5f} ({len(F)} designs, {gens} generations); long run HV "
-                    f"{hypervolume(long_fronts[-1], base.hv_reference):.5f} ({time.perf_counter() - t0:.0f} s)",
+                    f"seed {seed}: HV {rows[-1]['hv']:.5f} ({len(F)} designs, {gens} generations); long run HV "
+                    f"{rows[-1]['hv_long']:.5f} ({time.perf_counter() - t0:.0f} s)",
+                    file=sys.stderr,
                     flush=True,
                 )
     finally:
@@ -66,21 +107,56 @@ def main() -> None:
     union = np.concatenate(long_fronts)
     ref_front = union[non_dominated(union)]
     hv_ref = hypervolume(ref_front, base.hv_reference)
-    ratios = [h / hv_ref for h in short_hv]
-    print()
-    print(
-        f"reference front: {len(ref_front)} designs from {args.seeds} runs of {base.algorithm.population} x "
-        f"{gens * args.factor}; HV {hv_ref:.5f} (reference point {list(base.hv_reference)})"
-    )
-    print(
-        f"paper settings ({base.algorithm.population} x {gens}): HV mean {statistics.mean(short_hv):.5f}, "
-        f"min {min(short_hv):.5f}, max {max(short_hv):.5f}"
-    )
-    print(
-        f"ratio to the reference: mean {100 * statistics.mean(ratios):.2f} %, min {100 * min(ratios):.2f} %, "
-        f"max {100 * max(ratios):.2f} %, std {100 * statistics.pstdev(ratios):.2f} % (target >= 98 %)"
-    )
-    print(f"total {time.perf_counter() - t0:.0f} s")
+    for r in rows:
+        r["ratio"] = r["hv"] / hv_ref
+    hvs = [r["hv"] for r in rows]
+    ratios = [r["ratio"] for r in rows]
+    wall = time.perf_counter() - t0
+
+    def spread(v: list[float]) -> dict[str, float]:
+        return {"mean": statistics.mean(v), "min": min(v), "max": max(v), "std": statistics.pstdev(v)}
+
+    summary = {
+        "command": "python benchmarks/convergence.py " + " ".join(sys.argv[1:]),
+        "config": _relative(args.config),
+        "algorithm": dataclasses.asdict(base.algorithm),
+        "population": pop,
+        "generations": gens,
+        "reference_generations": long_gens,
+        "seeds": args.seeds,
+        "hv_reference_point": list(base.hv_reference),
+        "reference_hv": hv_ref,
+        "reference_front_size": len(ref_front),
+        "runs": rows,
+        "hv": spread(hvs),
+        "ratio": spread(ratios),
+        "n_seeds_at_98": sum(r >= 0.98 for r in ratios),
+        "target_ratio": 0.98,
+        "wall_s": wall,
+        "workers": base.parallel.n_workers,
+        "python": platform.python_version(),
+    }
+    lines = [
+        f"Reference front: {len(ref_front)} designs merged from {args.seeds} runs of {pop} x {long_gens}; "
+        f"HV {hv_ref:.5f} (reference point {list(base.hv_reference)})",
+        "",
+        f"| seed | HV {pop} x {gens} | ratio to reference | HV {pop} x {long_gens} |",
+        "|---:|---:|---:|---:|",
+        *(f"| {r['seed']} | {r['hv']:.5f} | {100 * r['ratio']:.2f} % | {r['hv_long']:.5f} |" for r in rows),
+        "",
+        "| | mean | min | max | std |",
+        "|---|---:|---:|---:|---:|",
+        "| HV {} x {} | {mean:.5f} | {min:.5f} | {max:.5f} | {std:.5f} |".format(pop, gens, **spread(hvs)),
+        "| ratio | {:.2f} % | {:.2f} % | {:.2f} % | {:.2f} % |".format(
+            *(100 * spread(ratios)[k] for k in ("mean", "min", "max", "std"))
+        ),
+        "",
+        f"{summary['n_seeds_at_98']} of {args.seeds} seeds reach >= 98 % of the reference HV; total {wall:.0f} s "
+        f"({base.parallel.n_workers} workers)",
+    ]
+    print("\n".join(lines))
+    atomic_write_text(args.out, json.dumps(summary, indent=2) + "\n")
+    print(f"written {args.out}")
 
 
 if __name__ == "__main__":

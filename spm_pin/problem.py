@@ -50,6 +50,7 @@ __all__ = [
     "StudyConfig",
     "SpmProblem",
     "make_algorithm",
+    "MirrorPM",
 ]
 
 _MIDPOINT = {"alpha1": 90.0, "alpha2": 90.0, "beta": 67.5, "a": 0.0175, "R": 0.21}
@@ -107,6 +108,7 @@ class AlgorithmSettings:
     crossover_var_prob: float = 0.5
     mutation_eta: float = 20.0
     mutation_prob: float | None = None
+    mirror_prob: float = 0.1
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], where: str = "algorithm") -> AlgorithmSettings:
@@ -122,6 +124,7 @@ class AlgorithmSettings:
                 "crossover_var_prob",
                 "mutation_eta",
                 "mutation_prob",
+                "mirror_prob",
             ),
             where,
         )
@@ -136,6 +139,7 @@ class AlgorithmSettings:
             mutation_prob=(
                 get_float(table, "mutation_prob", where, lo=0.0, hi=1.0) if "mutation_prob" in table else None
             ),
+            mirror_prob=get_float(table, "mirror_prob", where, 0.1, lo=0.0, hi=1.0),
         )
 
 
@@ -296,15 +300,40 @@ class SpmProblem(Problem):
         raise RuntimeError("SpmProblem is evaluated by spm_pin.study through ask/tell")
 
 
+class MirrorPM(PM):
+    """Polynomial mutation, then, with probability ``mirror_prob`` per offspring, the mirror
+    alpha1 -> lower + upper - alpha1 (180 deg - alpha1 for the paper's bounds [45, 135] deg).
+
+    Why: the feasible designs form two families, alpha1 < 90 deg and alpha1 > 90 deg (g1 = 1 - R sin(alpha1)/R0
+    and the bounds are symmetric about 90 deg, and the mass does not depend on alpha1 at all). A population
+    that settles early in one family never crosses to the other by small SBX/PM steps; the mirror lets it
+    sample the other family at no extra cost. Its draws come from pymoo's seeded generator (deterministic).
+    """
+
+    def __init__(self, mirror_prob: float = 0.1, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.mirror_prob = float(mirror_prob)
+
+    def _do(self, problem: Any, X: Any, *args: Any, random_state: Any = None, **kwargs: Any) -> Any:
+        Xp = super()._do(problem, X, *args, random_state=random_state, **kwargs)
+        if self.mirror_prob > 0.0:
+            flip = random_state.random(len(Xp)) < self.mirror_prob
+            Xp[flip, 0] = problem.xl[0] + problem.xu[0] - Xp[flip, 0]
+        return Xp
+
+
 def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
     """NSGA-II with SBX (mating probability ``crossover_prob``, eta ``crossover_eta``, per-variable
-    probability ``crossover_var_prob``) and polynomial mutation (eta ``mutation_eta``, per-variable
-    probability ``mutation_prob`` or 1 / n_var, every offspring mutated); pymoo's default elimination of
-    duplicate offspring is kept."""
+    probability ``crossover_var_prob``: Table 3) and polynomial mutation (eta ``mutation_eta``, per-variable
+    probability ``mutation_prob`` or 1 / n_var, every offspring mutated) followed by the alpha1 mirror
+    (:class:`MirrorPM`, ``mirror_prob``); uniform random initial population; pymoo's elimination of
+    duplicate offspring and Deb's constraint domination (feasible first, then the summed violation)."""
     return NSGA2(
         pop_size=settings.population,
         sampling=FloatRandomSampling(),
         crossover=SBX(prob=settings.crossover_prob, eta=settings.crossover_eta, prob_var=settings.crossover_var_prob),
-        mutation=PM(prob=1.0, prob_var=settings.mutation_prob, eta=settings.mutation_eta),
+        mutation=MirrorPM(
+            mirror_prob=settings.mirror_prob, prob=1.0, prob_var=settings.mutation_prob, eta=settings.mutation_eta
+        ),
         eliminate_duplicates=True,
     )

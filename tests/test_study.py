@@ -12,6 +12,7 @@ import sys
 import time
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -308,3 +309,29 @@ def test_study_records_the_selected_designs_and_writes_an_index(tmp_path: Path) 
     for link in re.findall(r'(?:href|src)="([^"]+)"', index):
         assert not link.startswith(("http:", "https:", "/")), link
         assert (out / link).exists(), link
+
+
+def test_mirror_mutation_reflects_alpha1_within_the_bounds() -> None:
+    """MirrorPM = polynomial mutation, then alpha1 -> lower + upper - alpha1 for a fraction of offspring."""
+    from pymoo.core.population import Population
+    from pymoo.operators.mutation.pm import PM
+
+    from spm_pin.problem import Bounds, MirrorPM, SpmProblem
+
+    problem = SpmProblem(Bounds.from_table({}), 7)
+    X = np.tile([60.0, 90.0, 80.0, 0.01, 0.2], (200, 1))
+
+    def mutate(op: Any, seed: int) -> np.ndarray:
+        pop = Population.new(X=X.copy())
+        return op.do(problem, pop, random_state=np.random.default_rng(seed)).get("X")
+
+    plain = mutate(PM(prob=1.0, eta=20.0), 3)
+    none = mutate(MirrorPM(mirror_prob=0.0, prob=1.0, eta=20.0), 3)
+    np.testing.assert_array_equal(none, plain)
+    every = mutate(MirrorPM(mirror_prob=1.0, prob=1.0, eta=20.0), 3)
+    np.testing.assert_allclose(every[:, 0], 45.0 + 135.0 - plain[:, 0])  # 180 deg - alpha1
+    np.testing.assert_array_equal(every[:, 1:], plain[:, 1:])
+    some = mutate(MirrorPM(mirror_prob=0.1, prob=1.0, eta=20.0), 3)
+    frac = np.mean(np.abs(some[:, 0] - plain[:, 0]) > 1e-9)
+    assert 0.03 < frac < 0.2
+    assert np.all((some[:, 0] >= 45.0) & (some[:, 0] <= 135.0))

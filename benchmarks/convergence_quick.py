@@ -1,0 +1,78 @@
+"""Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
+
+    .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--jobs 2] [--config PATH]
+                                                     [--reference benchmarks/convergence.json]
+
+Runs seeds 1..seeds of the config's study (``jobs`` runs at a time, each evaluated in-process) and prints
+each run's hypervolume and its ratio to the reference HV of ``--reference`` (the JSON written by
+benchmarks/convergence.py; or a number). For tuning the algorithm settings: ~2-3 min for 5 seeds on
+2 cores. The reference HV is only valid for the settings it was computed with: re-run
+benchmarks/convergence.py for the figures to quote.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import multiprocessing
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from spm_pin.problem import ParallelSettings, StudyConfig
+from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float]:
+    """(seed, HV, fraction of the front with alpha1 > 90 deg, front size, wall time) of one run."""
+    config_path, seed = args
+    cfg = StudyConfig.from_file(config_path)
+    cfg = dataclasses.replace(cfg, seed=seed, parallel=ParallelSettings(workers=1))
+    backend = make_backend(cfg.evaluation, cfg.template, cfg.parallel)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        state = new_state(cfg)
+        run_generations(state, cfg, backend, Path(tmp))
+    F = _front_objectives(state.algorithm)
+    opt = state.algorithm.opt
+    X = np.asarray(opt.get("X"), dtype=float)[opt.get("feas").astype(bool).ravel()]
+    upper = float(np.mean(X[:, 0] > 90.0)) if len(X) else float("nan")
+    return seed, hypervolume(F, cfg.hv_reference), upper, len(F), time.perf_counter() - t0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--jobs", type=int, default=2, help="runs at a time")
+    parser.add_argument("--reference", default=str(ROOT / "benchmarks" / "convergence.json"))
+    args = parser.parse_args()
+    try:
+        hv_ref = float(args.reference)
+    except ValueError:
+        hv_ref = float(json.loads(Path(args.reference).read_text(encoding="utf-8"))["reference_hv"])
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(args.jobs) as pool:
+        res = pool.map(_short_run, [(args.config, s) for s in range(1, args.seeds + 1)], chunksize=1)
+    print(f"reference HV {hv_ref:.5f}\n")
+    print("| seed | HV | ratio | front | alpha1 > 90 deg | wall |")
+    print("|---:|---:|---:|---:|---:|---:|")
+    for seed, hv, upper, n, wall in res:
+        print(f"| {seed} | {hv:.5f} | {100 * hv / hv_ref:.2f} % | {n} | {100 * upper:.0f} % | {wall:.0f} s |")
+    ratios = [r[1] / hv_ref for r in res]
+    print(
+        f"\nratio mean {100 * statistics.mean(ratios):.2f} %, min {100 * min(ratios):.2f} %, max "
+        f"{100 * max(ratios):.2f} %, std {100 * statistics.pstdev(ratios):.2f} %; "
+        f"{sum(r >= 0.98 for r in ratios)} of {len(ratios)} >= 98 %; total {time.perf_counter() - t0:.0f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
