@@ -26,7 +26,7 @@ from .config import check_keys, get_float, get_str, get_vector
 from .design import Design
 from .errors import ConfigError, SingularityError, UnreachableError
 from .kinematics import (
-    U_AXES,
+    closure_bias,
     inverse_kinematics,
     jacobians,
     orientation_angles,
@@ -134,9 +134,7 @@ def _input_rates(v: Array, w: Array, omega: Array, omega_dot: Array) -> tuple[Ar
     A, b = jacobians(v, w)
     theta_dot = np.einsum("nli,ni->nl", A, omega) / b  # Eq. 8
     rates = leg_rates_given_inputs(v, w, omega, theta_dot)
-    c = rates[..., 1] * theta_dot * np.einsum("nli,nli->nl", A, np.cross(U_AXES, v)) + rates[..., 2] * np.einsum(
-        "nli,nli->nl", A, np.cross(omega[:, None, :], w)
-    )
+    c = closure_bias(A, v, w, omega, rates)
     theta_ddot = (np.einsum("nli,ni->nl", A, omega_dot) - c) / b
     return theta_dot, theta_ddot
 
@@ -188,9 +186,7 @@ def input_driven_trajectory(
     A, b = jacobians(v, w)
     omega = np.linalg.solve(A, (b * thd)[..., None])[..., 0]  # Eq. 6
     rates = leg_rates_given_inputs(v, w, omega, thd)
-    c = rates[..., 1] * thd * np.einsum("nli,nli->nl", A, np.cross(U_AXES, v)) + rates[..., 2] * np.einsum(
-        "nli,nli->nl", A, np.cross(omega[:, None, :], w)
-    )
+    c = closure_bias(A, v, w, omega, rates)
     omega_dot = np.linalg.solve(A, (b * thdd + c)[..., None])[..., 0]
     ori = orientation_angles(Q)
     if len(ori) > 1:

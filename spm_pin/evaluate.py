@@ -497,7 +497,8 @@ class Evaluator:
         ic, miss, gap = self._kinematics(design)
         gci = float(np.dot(self._weights, ic))
         k_ic = int(np.argmin(ic))
-        k_gap = int(np.argmin(gap))
+        # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
+        k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
         max_miss = float(miss.max())
         traj_miss: float | None = None
         if self._Q_traj is not None:

@@ -35,6 +35,7 @@ __all__ = [
     "leg_joint_rates",
     "leg_joint_accelerations",
     "platform_acceleration",
+    "closure_bias",
     "workspace_grid",
     "guide_azimuths",
     "min_unit_gap",
@@ -266,20 +267,26 @@ def leg_joint_accelerations(v: Array, w: Array, omega: Array, omega_dot: Array, 
     return np.linalg.solve(M, rhs[..., None])[..., 0]
 
 
-def platform_acceleration(v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array) -> Array:
-    """Platform angular acceleration for prescribed input accelerations (differentiated Eq. 6).
+def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array) -> Array:
+    """c of the differentiated velocity equation A omega_dot = B theta_ddot + c (Eq. 6 differentiated).
 
-    Dotting the differentiated Eq. 13 with a_i = v_i x w_i gives
-    A omega_dot = B theta_ddot + c, c_i = psi_dot_i theta_dot_i a_i.(u x v_i) + xi_dot_i a_i.(omega x w_i).
-    v, w: (n, 3, 3); omega, theta_dot, theta_ddot: (n, 3) -> (n, 3) [rad/s^2].
+    Dotting the differentiated Eq. 13 with a_i = v_i x w_i (a_i . v_i = a_i . w_i = 0, a_i . u_i = b_i):
+    c_i = psi_dot_i theta_dot_i a_i.(u x v_i) + xi_dot_i a_i.(omega x w_i).
+    A, v, w: (n, 3, 3); omega: (n, 3); rates: (n, 3 legs, 3 joints) [theta_dot, psi_dot, xi_dot] -> (n, 3).
+    """
+    u = np.broadcast_to(U_AXES, v.shape)
+    return rates[..., 1] * rates[..., 0] * np.einsum("nli,nli->nl", A, np.cross(u, v)) + rates[..., 2] * np.einsum(
+        "nli,nli->nl", A, np.cross(omega[:, None, :], w)
+    )
+
+
+def platform_acceleration(v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array) -> Array:
+    """Platform angular acceleration for prescribed input accelerations: A omega_dot = B theta_ddot + c
+    (:func:`closure_bias`). v, w: (n, 3, 3); omega, theta_dot, theta_ddot: (n, 3) -> (n, 3) [rad/s^2].
     """
     A, b = jacobians(v, w)
     rates = leg_joint_rates(v, w, omega)
-    u = np.broadcast_to(U_AXES, v.shape)
-    c = rates[..., 1] * theta_dot * np.einsum("nli,nli->nl", A, np.cross(u, v)) + rates[..., 2] * np.einsum(
-        "nli,nli->nl", A, np.cross(omega[:, None, :], w)
-    )
-    return np.linalg.solve(A, (b * theta_ddot + c)[..., None])[..., 0]
+    return np.linalg.solve(A, (b * theta_ddot + closure_bias(A, v, w, omega, rates))[..., None])[..., 0]
 
 
 def workspace_grid(n_phi: int = 12, n_tilt: int = 10, n_sigma: int = 12, tilt_max: float = np.pi / 4) -> Array:
