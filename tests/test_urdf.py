@@ -112,8 +112,7 @@ def world_axis(model: pin.Model, data: pin.Data, q: np.ndarray, name: str) -> np
 
 def test_check_urdf_accepts_export(tmp_path: Path, id1: Design) -> None:
     exe = tool("check_urdf")
-    if exe is None:
-        pytest.skip("check_urdf (urdfdom) not installed")
+    assert exe is not None, "check_urdf (urdfdom, installed with pin's cmeel-urdfdom) not found"
     out = export_urdf(id1, tmp_path / "spm.urdf")
     res = subprocess.run([exe, str(out)], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stdout + res.stderr
@@ -485,8 +484,7 @@ def test_template_defaults_are_id1_derived() -> None:
 def test_xacro_command_line_by_hand(tmp_path: Path) -> None:
     """The template instantiates with the plain xacro executable and no Python of ours."""
     exe = tool("xacro")
-    if exe is None:
-        pytest.skip("xacro executable not installed")
+    assert exe is not None, "the xacro executable (PyPI package xacro) not found"
     res = subprocess.run(
         [exe, str(TEMPLATE_PATH), "alpha1:=60", "alpha2:=75", "beta:=75", "R:=0.2", "a:=0.01"],
         capture_output=True,
