@@ -11,6 +11,7 @@ from ..design import Design
 from ..errors import ConfigError
 
 __all__ = [
+    "add_orientation_argument",
     "positive_float",
     "add_design_arguments",
     "design_and_config",
@@ -46,6 +47,18 @@ def add_design_arguments(parser: argparse.ArgumentParser, config_required: bool 
     for name, unit in (("alpha1", "deg"), ("alpha2", "deg"), ("beta", "deg"), ("a", "m"), ("R", "m")):
         g.add_argument(f"--{name}", type=finite_float, metavar=unit.upper(), help=f"{name} [{unit}]")
     g.add_argument("--working-mode", type=int, nargs=3, metavar=("M1", "M2", "M3"), help="+1 or -1 per leg")
+
+
+def add_orientation_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--orientation PHI THETA SIGMA`` [deg], default home (0, 0, 0); ``what`` completes the help text."""
+    parser.add_argument(
+        "--orientation",
+        type=finite_float,
+        nargs=3,
+        metavar=("PHI", "THETA", "SIGMA"),
+        default=[0.0, 0.0, 0.0],
+        help=f"platform orientation (azimuth, tilt, torsion) [deg] {what} (default home: 0 0 0)",
+    )
 
 
 def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import kinematics as kin
 from ..errors import ConfigError
-from ._common import add_design_arguments, design_and_config, finite_float
+from ._common import add_design_arguments, add_orientation_argument, design_and_config, finite_float
 
 NAME = "kinematics"
 HELP = "inverse/forward kinematics, Jacobians and dexterity (1/kappa, MGCI) of a design"
@@ -24,14 +24,7 @@ HELP = "inverse/forward kinematics, Jacobians and dexterity (1/kappa, MGCI) of a
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CONFIG or design flags; --orientation, --inputs, --grid, --json."""
     add_design_arguments(parser)
-    parser.add_argument(
-        "--orientation",
-        type=finite_float,
-        nargs=3,
-        metavar=("PHI", "THETA", "SIGMA"),
-        default=(0.0, 0.0, 0.0),
-        help="platform orientation (azimuth, tilt, torsion) [deg], default home",
-    )
+    add_orientation_argument(parser, "for the pose")
     parser.add_argument("--inputs", type=finite_float, nargs=3, metavar=("T1", "T2", "T3"), help="input angles [deg]")
     parser.add_argument(
         "--grid",

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..stiffness import StiffnessSettings, cartesian_compliance, cartesian_stiffness, worst_deflections
-from ._common import add_design_arguments, design_and_config, finite_float
+from ._common import add_design_arguments, add_orientation_argument, design_and_config
 
 NAME = "stiffness"
 HELP = "Cartesian stiffness K and compliance K^-1 at O (Appendix B) and worst deflections (Eqs. 27, 28)"
@@ -20,14 +20,7 @@ HELP = "Cartesian stiffness K and compliance K^-1 at O (Appendix B) and worst de
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CONFIG, ``--orientation PHI THETA SIGMA`` [deg] (default home 0 0 0), ``--json``."""
     add_design_arguments(parser)
-    parser.add_argument(
-        "--orientation",
-        type=finite_float,
-        nargs=3,
-        metavar=("PHI", "THETA", "SIGMA"),
-        default=[0.0, 0.0, 0.0],
-        help="orientation (azimuth, tilt, torsion) [deg] at which K is printed (default 0 0 0)",
-    )
+    add_orientation_argument(parser, "at which K is printed")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
