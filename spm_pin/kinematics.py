@@ -42,6 +42,7 @@ __all__ = [
     "forward_kinematics",
     "track_forward",
     "serial_events",
+    "assembles_somewhere",
 ]
 
 Array = NDArray[Any]
@@ -532,3 +533,12 @@ def serial_events(design: Design, theta_path: ArrayLike, Q: ArrayLike, t: ArrayL
             tk = times[k] + (times[k + 1] - times[k]) * b0 / (b0 - b1)
             events.append({"time": float(tk), "leg": leg + 1, "from_mode": int(s[k]), "to_mode": int(s[k + 1])})
     return sorted(events, key=lambda e: e["time"])
+
+
+def assembles_somewhere(design: Design, n_phi: int = 12, n_tilt: int = 19, n_sigma: int = 12) -> bool:
+    """Whether the design closes its three legs at some orientation of a grid over every tilt in [0, 180] deg.
+
+    A design for which this is False cannot be assembled at all (no platform orientation closes every leg).
+    """
+    g = workspace_grid(n_phi, n_tilt, n_sigma, tilt_max=np.pi)
+    return bool(np.any(inverse_kinematics(design, orientation_matrix(*g.T)).reachable))

@@ -634,3 +634,14 @@ def test_export_error_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyP
         mod.export_urdf(design_of(ID_I), out)
     assert out.read_text(encoding="utf-8") == "old"
     assert list(tmp_path.iterdir()) == [out]
+
+
+def test_export_refuses_a_design_that_cannot_be_assembled(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """alpha1 = 30, alpha2 = 20 deg: every w_i must lie within 50 deg of the guide axis -z, but the platform
+    keeps its three w_i at beta = 89 deg from its own axis: no orientation closes the three legs."""
+    out = tmp_path / "bad.urdf"
+    flags = ["--alpha1", "30", "--alpha2", "20", "--beta", "89", "--a", "0.01", "--R", "0.2"]
+    assert cli.main(["urdf", "export", *flags, "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "cannot be assembled" in err
+    assert not out.exists()

@@ -28,9 +28,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Render the URDF, then write it atomically (nothing is written when anything fails)."""
+    from ..errors import AssemblyError
+    from ..kinematics import assembles_somewhere
     from ..urdf import urdf_string
 
     design, _cfg = design_and_config(args)
+    if not assembles_somewhere(design):
+        d = design.degrees
+        raise AssemblyError(
+            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg cannot be assembled: "
+            "no platform orientation (tilt 0-180 deg) closes all three legs"
+        )
     text = urdf_string(design)
     if args.output in (None, "-"):
         sys.stdout.write(text)
