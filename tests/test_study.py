@@ -335,3 +335,15 @@ def test_mirror_mutation_reflects_alpha1_within_the_bounds() -> None:
     frac = np.mean(np.abs(some[:, 0] - plain[:, 0]) > 1e-9)
     assert 0.03 < frac < 0.2
     assert np.all((some[:, 0] >= 45.0) & (some[:, 0] <= 135.0))
+
+
+def test_resume_keeps_the_study_name_of_the_config_file(tmp_path: Path) -> None:
+    """A config without [study] name is named after its file; resume (from a folder of another name) keeps it."""
+    text = TINY.replace('name = "tiny"\n', "") + NO_PICTURES
+    assert 'name = "tiny"' not in text
+    cfg = tmp_path / "my-study.toml"
+    cfg.write_text(text)
+    out = tmp_path / "folder-of-another-name"
+    assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--stop-after", "1"]) == 130
+    assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
+    assert json.loads((out / "summary.json").read_text())["name"] == "my-study"

@@ -183,6 +183,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         cfg["algorithm"]["generations"] = args.generations
     cfg = _apply_parallel_overrides(cfg, args)
     config = StudyConfig.from_config(cfg, default_name=Path(args.config).stem)
+    if "name" not in cfg.get("study", {}):  # keep the resolved name, so that `resume` uses it too
+        cfg = {**cfg, "study": {**cfg.get("study", {}), "name": config.name}}
+        config = StudyConfig.from_config(cfg)
     out = Path(args.out) if args.out else _default_out(config)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise SpmError(
