@@ -25,6 +25,7 @@ Indices: joints are addressed by name (``leg{i}_{theta,psi,xi}``); :attr:`SpmMod
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -178,6 +179,23 @@ class ClosureResidual:
     def max_rotation(self) -> float:
         """Largest rotation error [rad]."""
         return float(np.max(self.rotation)) if self.rotation.size else 0.0
+
+
+def closure_residual(
+    model: pin.Model, data: pin.Data, closure_frames: Sequence[tuple[int, int]], q: ArrayLike
+) -> ClosureResidual:
+    """Distance [m] and relative rotation angle [rad] between each pair (stub frame, platform frame) of
+    ``closure_frames`` at configurations q (n, nq) of ``model`` (the URDF or the programmatic one)."""
+    qs = np.atleast_2d(np.asarray(q, dtype=float))
+    pos = np.empty((qs.shape[0], len(closure_frames)))
+    rot = np.empty_like(pos)
+    for k, qk in enumerate(qs):
+        pin.framesForwardKinematics(model, data, qk)
+        for c, (f_stub, f_plat) in enumerate(closure_frames):
+            rel = data.oMf[f_stub].actInv(data.oMf[f_plat])
+            pos[k, c] = np.linalg.norm(rel.translation)
+            rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
+    return ClosureResidual(pos, rot)
 
 
 def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array) -> Array:
@@ -548,16 +566,7 @@ class SpmModel:
 
     def closure_residual(self, q: ArrayLike) -> ClosureResidual:
         """Distance and relative rotation angle between the closure frames for configurations (n, nq)."""
-        qs = np.atleast_2d(np.asarray(q, dtype=float))
-        pos = np.empty((qs.shape[0], 2))
-        rot = np.empty((qs.shape[0], 2))
-        for k, qk in enumerate(qs):
-            pin.framesForwardKinematics(self.model, self.data, qk)
-            for c, (f_stub, f_plat) in enumerate(self.closure_frames):
-                rel = self.data.oMf[f_stub].actInv(self.data.oMf[f_plat])
-                pos[k, c] = np.linalg.norm(rel.translation)
-                rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
-        return ClosureResidual(pos, rot)
+        return closure_residual(self.model, self.data, self.closure_frames, q)
 
     def forward_dynamics(
         self,

@@ -54,7 +54,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from .design import Design
 from .errors import SpmError
-from .model import ClosureResidual
+from .model import ClosureResidual, closure_residual
 
 __all__ = [
     "ROOT",
@@ -253,16 +253,7 @@ class ClosedLoop:
 
     def closure_residual(self, q: ArrayLike) -> ClosureResidual:
         """Residuals of the loop closures at configurations (n, nq)."""
-        qs = np.atleast_2d(np.asarray(q, dtype=float))
-        pos = np.zeros((len(qs), len(self.closure_frames)))
-        rot = np.zeros_like(pos)
-        for k, qk in enumerate(qs):
-            pin.framesForwardKinematics(self.model, self._data, qk)
-            for c, (fs, fp) in enumerate(self.closure_frames):
-                rel = self._data.oMf[fs].actInv(self._data.oMf[fp])
-                pos[k, c] = np.linalg.norm(rel.translation)
-                rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
-        return ClosureResidual(pos, rot)
+        return closure_residual(self.model, self._data, self.closure_frames, q)
 
 
 def load_visual_model(design: Design, urdf: str | None = None) -> VisualModel:

@@ -106,6 +106,16 @@ def _bodies(design: Design, which: int, t: float) -> list[tuple[np.ndarray, np.n
     return out
 
 
+def _energy(spm: SpmModel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """T + V (Pinocchio) of each configuration (n, nq) with velocities (n, nv) [J]."""
+    return np.array(
+        [
+            pin.computeKineticEnergy(spm.model, spm.data, qk, vk) + pin.computePotentialEnergy(spm.model, spm.data, qk)
+            for qk, vk in zip(q, v, strict=True)
+        ]
+    )
+
+
 def _virtual_power_torques(design: Design, which: int, t: float, h: float = 1e-5) -> np.ndarray:
     """tau = sum_k (I_k omega_dot_k + omega_k x I_k omega_k - r_k x m_k g) . d omega_k / d theta_dot, all bodies
     rotating about O (world frame; omega_dot_k by central differences in time)."""
@@ -152,13 +162,7 @@ def test_energy_balance() -> None:
     tr = eq30_trajectory(d, 2, t=np.concatenate([t - h, t, t + h]))
     q = spm.configuration(tr.Q, tr.theta_in)
     v = spm.velocity(tr.Q, tr.theta_in, tr.omega, tr.theta_dot)
-    E = np.array(
-        [
-            pin.computeKineticEnergy(spm.model, spm.data, q[k], v[k])
-            + pin.computePotentialEnergy(spm.model, spm.data, q[k])
-            for k in range(len(q))
-        ]
-    )
+    E = _energy(spm, q, v)
     n = len(t)
     dE = (E[2 * n :] - E[:n]) / (2 * h)
     res = inverse_dynamics(spm, tr, m)
@@ -400,13 +404,7 @@ def test_validation_torques_consistent_with_kinematics() -> None:
     tr = r.trajectory
     q = spm.configuration(tr.Q, tr.theta_in)
     v = spm.velocity(tr.Q, tr.theta_in, tr.omega, tr.theta_dot)
-    E = np.array(
-        [
-            pin.computeKineticEnergy(spm.model, spm.data, q[k], v[k])
-            + pin.computePotentialEnergy(spm.model, spm.data, q[k])
-            for k in range(len(q))
-        ]
-    )
+    E = _energy(spm, q, v)
     dE = np.gradient(E, tr.t)
     power = np.sum(r.torques.tau * tr.theta_dot, axis=1) + tr.omega @ np.asarray(s.external_moment)
     np.testing.assert_allclose(power[2:-2], dE[2:-2], atol=2e-4 * np.max(np.abs(power)))

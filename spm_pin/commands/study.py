@@ -41,24 +41,23 @@ HELP = "multiobjective design study with NSGA-II (paper Sec. 4, 5.2): run, resum
 log = logging.getLogger(__name__)
 
 
-def _positive_int(text: str) -> int:
-    try:
-        val = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if val < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {val}")
-    return val
+def _int_at_least(lo: int, note: str = "") -> Any:
+    """argparse type: an integer >= ``lo``."""
+
+    def parse(text: str) -> int:
+        try:
+            val = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if val < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo}{note}, got {val}")
+        return val
+
+    return parse
 
 
-def _workers(text: str) -> int:
-    try:
-        val = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if val < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 (0 = all cores), got {val}")
-    return val
+_positive_int = _int_at_least(1)
+_workers = _int_at_least(0, " (0 = all cores)")
 
 
 def _backend_flags(p: argparse.ArgumentParser) -> None:
