@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from spm_pin.atomic import atomic_write_text
+from spm_pin.evaluate import VARIABLE_NAMES
 from spm_pin.problem import ParallelSettings, StudyConfig
 from spm_pin.results import non_dominated
 from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
@@ -36,8 +37,17 @@ from spm_pin.study import _front_objectives, hypervolume, make_backend, new_stat
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _run(config: StudyConfig, backend, tmp: Path, snapshot_at: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Front after the last generation, and after generation ``snapshot_at`` (or the last)."""
+def _front_variables(algorithm) -> np.ndarray:
+    """Design variables (deg, m) of the feasible non-dominated individuals, in the order of _front_objectives."""
+    opt = algorithm.opt
+    feas = opt.get("feas").astype(bool).ravel()
+    return np.asarray(opt.get("X"), dtype=float)[feas]
+
+
+def _run(
+    config: StudyConfig, backend, tmp: Path, snapshot_at: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Front (objectives) after the last generation, its variables, and the front after ``snapshot_at``."""
     state = new_state(config)
     snap: list[np.ndarray] = []
 
@@ -47,7 +57,7 @@ def _run(config: StudyConfig, backend, tmp: Path, snapshot_at: int | None = None
 
     run_generations(state, config, backend, tmp, progress=progress)
     final = _front_objectives(state.algorithm)
-    return final, (snap[0] if snap else final)
+    return final, _front_variables(state.algorithm), (snap[0] if snap else final)
 
 
 def _relative(path: str) -> str:
@@ -73,6 +83,7 @@ def main() -> None:
     pop = base.algorithm.population
     rows: list[dict] = []
     long_fronts: list[np.ndarray] = []
+    long_vars: list[np.ndarray] = []
     t0 = time.perf_counter()
     try:
         with tempfile.TemporaryDirectory() as tmp:
@@ -80,12 +91,13 @@ def main() -> None:
                 cfg = dataclasses.replace(base, seed=seed)
                 long_cfg = dataclasses.replace(cfg, algorithm=dataclasses.replace(cfg.algorithm, generations=long_gens))
                 t_seed = time.perf_counter()
-                F_long, F = _run(long_cfg, backend, Path(tmp), snapshot_at=gens)
+                F_long, X_long, F = _run(long_cfg, backend, Path(tmp), snapshot_at=gens)
                 if args.check:
-                    F_sep, _ = _run(cfg, backend, Path(tmp))
+                    F_sep, _, _ = _run(cfg, backend, Path(tmp))
                     if F_sep.shape != F.shape or not np.array_equal(F_sep, F):
                         raise SystemExit(f"seed {seed}: the separate {gens}-generation run differs from the snapshot")
                 long_fronts.append(F_long)
+                long_vars.append(X_long)
                 rows.append(
                     {
                         "seed": seed,
@@ -105,7 +117,10 @@ def main() -> None:
     finally:
         backend.close()
     union = np.concatenate(long_fronts)
-    ref_front = union[non_dominated(union)]
+    keep = non_dominated(union)
+    ref_front = union[keep]
+    ref_vars = np.concatenate(long_vars)[keep]
+    order = np.argsort(ref_front[:, 0])
     hv_ref = hypervolume(ref_front, base.hv_reference)
     for r in rows:
         r["ratio"] = r["hv"] / hv_ref
@@ -135,6 +150,11 @@ def main() -> None:
         "wall_s": wall,
         "workers": base.parallel.n_workers,
         "python": platform.python_version(),
+        "reference_front": [
+            {"mass": float(ref_front[k, 0]), "mgci": float(ref_front[k, 1])}
+            | {n: float(v) for n, v in zip(VARIABLE_NAMES, ref_vars[k], strict=True)}
+            for k in order
+        ],
     }
     lines = [
         f"Reference front: {len(ref_front)} designs merged from {args.seeds} runs of {pop} x {long_gens}; "

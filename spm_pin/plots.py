@@ -52,8 +52,24 @@ def pareto_plot(
         selected: id -> (mass, MGCI) of the selected designs.
     """
     fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    # zoom on the front: the mass axis spans the front and the marked designs, plus 1.5 times that span
+    marked = [tuple(front[i]) for i in range(len(front))]
+    marked += [(m, g) for m, g, _ in (paper or {}).values()] + list((selected or {}).values())
+    xlim: tuple[float, float] | None = None
+    if marked:
+        pts = np.asarray(marked, dtype=float)
+        lo, hi = float(pts[:, 0].min()), float(pts[:, 0].max())
+        span = max(hi - lo, 0.05 * max(abs(hi), 1.0))
+        xlim = (lo - 0.25 * span, hi + 1.5 * span)
     if others is not None and len(others):
-        ax.scatter(others[:, 0], others[:, 1], s=6, c="0.8", label="feasible evaluations")
+        beyond = int(np.sum(others[:, 0] > xlim[1])) if xlim is not None else 0
+        label = "feasible evaluations" + (f" ({beyond} heavier, beyond the axis)" if beyond else "")
+        ax.scatter(others[:, 0], others[:, 1], s=6, c="0.8", label=label)
+        if beyond and xlim is not None:
+            ax.set_xlim(*xlim)
+            shown = np.concatenate([others[others[:, 0] <= xlim[1]], pts])[:, 1]
+            pad = 0.05 * max(float(shown.max() - shown.min()), 1e-3)
+            ax.set_ylim(float(shown.min()) - pad, float(shown.max()) + pad)
     if len(front):
         order = np.argsort(front[:, 0])
         ax.plot(front[order, 0], front[order, 1], "o-", ms=4, lw=1, color="tab:blue", label="spm_pin Pareto front")

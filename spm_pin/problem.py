@@ -10,7 +10,10 @@ Configuration of a study (TOML; degrees and metres in files):
   ``crossover_prob`` (0.9: probability that a pair of parents is crossed, SBX), ``crossover_eta`` (20),
   ``crossover_var_prob`` (0.5, the paper's "directional crossover probability", read as the per-variable
   probability of SBX), ``mutation_eta`` (20, polynomial mutation), ``mutation_prob`` (per-variable
-  probability, default 1 / n_var = 0.2; every offspring undergoes mutation).
+  probability, default 1 / n_var = 0.2; every offspring undergoes mutation), ``difference_prob`` (0.3: per
+  offspring, a difference-vector step x + F (x_r1 - x_r2) instead of polynomial mutation), ``difference_scale``
+  ([0.2, 1.0]: the range of F), ``mirror_prob`` (0.1: per offspring, alpha1 -> lower + upper - alpha1
+  afterwards). The last three are not in Table 3: see :class:`SpmMutation`.
 - ``[parallel]``: ``workers`` (0 = all cores), ``scheduler`` (Dask address, "" = local).
 - ``[outputs]``: ``plots``, ``urdf``, ``history`` (booleans, default true).
 - ``[design]`` (optional; only the non-variable parts are used: working_mode, density), ``[mass]``,
@@ -50,7 +53,7 @@ __all__ = [
     "StudyConfig",
     "SpmProblem",
     "make_algorithm",
-    "MirrorPM",
+    "SpmMutation",
 ]
 
 _MIDPOINT = {"alpha1": 90.0, "alpha2": 90.0, "beta": 67.5, "a": 0.0175, "R": 0.21}
@@ -109,6 +112,8 @@ class AlgorithmSettings:
     mutation_eta: float = 20.0
     mutation_prob: float | None = None
     mirror_prob: float = 0.1
+    difference_prob: float = 0.3
+    difference_scale: tuple[float, float] = (0.2, 1.0)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], where: str = "algorithm") -> AlgorithmSettings:
@@ -125,9 +130,14 @@ class AlgorithmSettings:
                 "mutation_eta",
                 "mutation_prob",
                 "mirror_prob",
+                "difference_prob",
+                "difference_scale",
             ),
             where,
         )
+        scale = get_vector(table, "difference_scale", where, 2, (0.2, 1.0), lo=0.0, hi=2.0, lo_open=True)
+        if not scale[0] <= scale[1]:
+            raise ConfigError(f"{where}.difference_scale", f"must be [low, high] with low <= high, got {list(scale)}")
         get_str(table, "name", where, "nsga2", choices=("nsga2",))
         return cls(
             population=get_int(table, "population", where, 40, lo=4, hi=100_000),
@@ -140,6 +150,8 @@ class AlgorithmSettings:
                 get_float(table, "mutation_prob", where, lo=0.0, hi=1.0) if "mutation_prob" in table else None
             ),
             mirror_prob=get_float(table, "mirror_prob", where, 0.1, lo=0.0, hi=1.0),
+            difference_prob=get_float(table, "difference_prob", where, 0.3, lo=0.0, hi=1.0),
+            difference_scale=(scale[0], scale[1]),
         )
 
 
@@ -300,40 +312,80 @@ class SpmProblem(Problem):
         raise RuntimeError("SpmProblem is evaluated by spm_pin.study through ask/tell")
 
 
-class MirrorPM(PM):
-    """Polynomial mutation, then, with probability ``mirror_prob`` per offspring, the mirror
+class SpmMutation(PM):
+    """The study's mutation: for each offspring, either a difference-vector step (probability
+    ``difference_prob``) or polynomial mutation; then, with probability ``mirror_prob``, the mirror
     alpha1 -> lower + upper - alpha1 (180 deg - alpha1 for the paper's bounds [45, 135] deg).
 
-    Why: the feasible designs form two families, alpha1 < 90 deg and alpha1 > 90 deg (g1 = 1 - R sin(alpha1)/R0
-    and the bounds are symmetric about 90 deg, and the mass does not depend on alpha1 at all). A population
-    that settles early in one family never crosses to the other by small SBX/PM steps; the mirror lets it
-    sample the other family at no extra cost. Its draws come from pymoo's seeded generator (deterministic).
+    Difference-vector step (as in differential evolution): x <- x + F (x_r1 - x_r2), with r1 != r2 two
+    members of the current population drawn at random and F uniform in ``difference_scale``, clipped to
+    the bounds. Why: the Pareto designs lie where several constraints are active at once (g1 with
+    R sin(alpha1) = R0, g5 with the link thickness a at its limit, beta at its bound of 90 deg), so moving
+    along the front means changing alpha1, alpha2, a and R together in fixed proportions. SBX and polynomial
+    mutation change the variables independently and almost always step off that curve; differences of
+    population members lie along it. Without this step the light end of the front creeps (the lightest
+    design of a 40 x 1000 run was still improving at generation 1000); see the README, "Convergence".
+
+    Mirror: the feasible designs form two families, alpha1 < 90 deg and alpha1 > 90 deg (g1 and the bounds
+    are symmetric about 90 deg, and the mass does not depend on alpha1). The second family are the kinematic
+    twins (180 - alpha1, 180 - alpha2) of alpha1 < 90, alpha2 > 90 designs, with the shorter, lighter distal
+    arc; the two meet near alpha2 = beta = 90 deg, where alpha1 -> 180 - alpha1 alone keeps the kinematics.
+    A population that settles early in one family rarely crosses to the other by small steps; the mirror
+    lets it sample the other family.
+
+    Every draw comes from pymoo's seeded generator (deterministic, so resume and all backends agree). With
+    ``difference_prob = 0`` and ``mirror_prob = 0`` this is pymoo's polynomial mutation, draw for draw.
     """
 
-    def __init__(self, mirror_prob: float = 0.1, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        mirror_prob: float = 0.1,
+        difference_prob: float = 0.0,
+        difference_scale: tuple[float, float] = (0.2, 1.0),
+        **kwargs: Any,
+    ) -> None:
         super().__init__(**kwargs)
         self.mirror_prob = float(mirror_prob)
+        self.difference_prob = float(difference_prob)
+        self.difference_scale = (float(difference_scale[0]), float(difference_scale[1]))
 
-    def _do(self, problem: Any, X: Any, *args: Any, random_state: Any = None, **kwargs: Any) -> Any:
+    def _do(
+        self, problem: Any, X: Any, *args: Any, random_state: Any = None, algorithm: Any = None, **kwargs: Any
+    ) -> Any:
         Xp = super()._do(problem, X, *args, random_state=random_state, **kwargs)
+        xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+        pop = getattr(algorithm, "pop", None)
+        if self.difference_prob > 0.0 and pop is not None and len(pop) >= 2:
+            Y = np.asarray(pop.get("X"), dtype=float)
+            step = np.flatnonzero(random_state.random(len(Xp)) < self.difference_prob)
+            for i in step:
+                r1, r2 = random_state.choice(len(Y), size=2, replace=False)
+                f = random_state.uniform(*self.difference_scale)
+                Xp[i] = np.clip(np.asarray(X[i], dtype=float) + f * (Y[r1] - Y[r2]), xl, xu)
         if self.mirror_prob > 0.0:
             flip = random_state.random(len(Xp)) < self.mirror_prob
-            Xp[flip, 0] = problem.xl[0] + problem.xu[0] - Xp[flip, 0]
+            Xp[flip, 0] = xl[0] + xu[0] - Xp[flip, 0]
         return Xp
 
 
 def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
     """NSGA-II with SBX (mating probability ``crossover_prob``, eta ``crossover_eta``, per-variable
     probability ``crossover_var_prob``: Table 3) and polynomial mutation (eta ``mutation_eta``, per-variable
-    probability ``mutation_prob`` or 1 / n_var, every offspring mutated) followed by the alpha1 mirror
-    (:class:`MirrorPM`, ``mirror_prob``); uniform random initial population; pymoo's elimination of
-    duplicate offspring and Deb's constraint domination (feasible first, then the summed violation)."""
+    probability ``mutation_prob`` or 1 / n_var), replaced for a fraction ``difference_prob`` of the offspring
+    by a difference-vector step, then the alpha1 mirror (:class:`SpmMutation`, ``mirror_prob``); uniform
+    random initial population; pymoo's elimination of duplicate offspring and Deb's constraint domination
+    (feasible first, then the summed violation)."""
     return NSGA2(
         pop_size=settings.population,
         sampling=FloatRandomSampling(),
         crossover=SBX(prob=settings.crossover_prob, eta=settings.crossover_eta, prob_var=settings.crossover_var_prob),
-        mutation=MirrorPM(
-            mirror_prob=settings.mirror_prob, prob=1.0, prob_var=settings.mutation_prob, eta=settings.mutation_eta
+        mutation=SpmMutation(
+            mirror_prob=settings.mirror_prob,
+            difference_prob=settings.difference_prob,
+            difference_scale=settings.difference_scale,
+            prob=1.0,
+            prob_var=settings.mutation_prob,
+            eta=settings.mutation_eta,
         ),
         eliminate_duplicates=True,
     )

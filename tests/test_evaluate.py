@@ -83,6 +83,37 @@ def test_objectives_and_geometric_constraints_against_a_plain_loop(x: tuple[floa
     assert ev.mass == pytest.approx(_own_mass(x), rel=1e-9)
 
 
+@pytest.mark.parametrize(
+    "x", [TABLE5["ID-I"]["x"], (132.76, 69.08, 69.52, 0.0149, 0.1636), (60.0, 76.5, 90.0, 0.013, 0.14)]
+)
+def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> None:
+    """(alpha1, alpha2) -> (180 - alpha1, 180 - alpha2) with every working mode flipped is the same mechanism
+    with each intermediate joint axis pointing the other way (b_i changes sign with it): identical 1/kappa,
+    gaps and reachability at every orientation. In the study's working mode (+1, +1, +1) the twin is the
+    mirror-image assembly: the same values over the (symmetric) grid, at reflected orientations, hence the same
+    MGCI, g2, g3 and g4 (the README's two families of designs are such twins; only mass and stiffness differ)."""
+    a1, a2, b, a, R = x
+    grid = workspace_grid(6, 4, 4, math.radians(45.0))
+    ic, gap, ok = _plain_kinematics(Design.from_degrees(*x), grid)
+    twin = (180.0 - a1, 180.0 - a2, b, a, R)
+    ic_t, gap_t, ok_t = _plain_kinematics(Design.from_degrees(*twin, working_mode=(-1, -1, -1)), grid)
+    assert ok.all() and ok_t.all()
+    np.testing.assert_allclose(ic_t, ic, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(gap_t, gap, rtol=0, atol=1e-9)
+    ic_s, gap_s, ok_s = _plain_kinematics(Design.from_degrees(*twin), grid)
+    assert ok_s.all()
+    assert np.max(np.abs(ic_s - ic)) > 1e-3  # other orientations ...
+    np.testing.assert_allclose(np.sort(ic_s), np.sort(ic), rtol=0, atol=1e-9)  # ... the same values
+    np.testing.assert_allclose(np.sort(gap_s), np.sort(gap), rtol=0, atol=1e-9)
+    if b == 90.0:  # with the platform axes perpendicular to its normal, alpha1 -> 180 - alpha1 alone is a twin too
+        ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
+        assert ok_m.all()
+        np.testing.assert_allclose(np.sort(ic_m), np.sort(ic), rtol=0, atol=1e-9)
+    elif a1 < 90.0:  # otherwise that mirror is another mechanism
+        ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
+        assert np.max(np.abs(np.sort(ic_m) - np.sort(ic))) > 1e-3
+
+
 @pytest.mark.parametrize("grid", [(12, 10, 12), (6, 4, 4), (5, 3, 7)])
 def test_symmetry_reduction_gives_the_full_grid_values(grid: tuple[int, int, int]) -> None:
     ws = WorkspaceSettings(*grid)

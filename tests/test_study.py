@@ -195,6 +195,8 @@ BAD = [
     ("[study.bounds]\nalpha1 = [135.0, 45.0]\n", "study.bounds.alpha1"),
     ("[algorithm]\npopulation = 3\n", "algorithm.population"),
     ("[algorithm]\ncrossover_prob = 1.5\n", "algorithm.crossover_prob"),
+    ("[algorithm]\ndifference_prob = -0.1\n", "algorithm.difference_prob"),
+    ("[algorithm]\ndifference_scale = [1.0, 0.5]\n", "algorithm.difference_scale"),
     ("[workspace]\nn_phi = 0\n", "workspace.n_phi"),
     ("[constraints]\nactive = ['g9']\n", "constraints.active"),
     ("[stiffness]\nmoment_set = 'sphere'\n", "stiffness.moment_set"),
@@ -312,11 +314,12 @@ def test_study_records_the_selected_designs_and_writes_an_index(tmp_path: Path) 
 
 
 def test_mirror_mutation_reflects_alpha1_within_the_bounds() -> None:
-    """MirrorPM = polynomial mutation, then alpha1 -> lower + upper - alpha1 for a fraction of offspring."""
+    """SpmMutation without difference steps = polynomial mutation, then alpha1 -> lower + upper - alpha1 for a
+    fraction of offspring."""
     from pymoo.core.population import Population
     from pymoo.operators.mutation.pm import PM
 
-    from spm_pin.problem import Bounds, MirrorPM, SpmProblem
+    from spm_pin.problem import Bounds, SpmMutation, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 7)
     X = np.tile([60.0, 90.0, 80.0, 0.01, 0.2], (200, 1))
@@ -326,15 +329,64 @@ def test_mirror_mutation_reflects_alpha1_within_the_bounds() -> None:
         return op.do(problem, pop, random_state=np.random.default_rng(seed)).get("X")
 
     plain = mutate(PM(prob=1.0, eta=20.0), 3)
-    none = mutate(MirrorPM(mirror_prob=0.0, prob=1.0, eta=20.0), 3)
+    none = mutate(SpmMutation(mirror_prob=0.0, prob=1.0, eta=20.0), 3)
     np.testing.assert_array_equal(none, plain)
-    every = mutate(MirrorPM(mirror_prob=1.0, prob=1.0, eta=20.0), 3)
+    every = mutate(SpmMutation(mirror_prob=1.0, prob=1.0, eta=20.0), 3)
     np.testing.assert_allclose(every[:, 0], 45.0 + 135.0 - plain[:, 0])  # 180 deg - alpha1
     np.testing.assert_array_equal(every[:, 1:], plain[:, 1:])
-    some = mutate(MirrorPM(mirror_prob=0.1, prob=1.0, eta=20.0), 3)
+    some = mutate(SpmMutation(mirror_prob=0.1, prob=1.0, eta=20.0), 3)
     frac = np.mean(np.abs(some[:, 0] - plain[:, 0]) > 1e-9)
     assert 0.03 < frac < 0.2
     assert np.all((some[:, 0] >= 45.0) & (some[:, 0] <= 135.0))
+
+
+def test_difference_step_moves_offspring_along_a_difference_of_two_population_members() -> None:
+    """difference_prob = 1: every offspring x becomes x + F (y_r1 - y_r2) for two distinct members y of the
+    algorithm's current population and F in difference_scale; the pair and F are recovered here by least
+    squares over all ordered pairs. With difference_prob = 0.3 about 30 % of the offspring take the step and
+    the others are exactly the polynomial mutation's."""
+    from types import SimpleNamespace
+
+    from pymoo.core.population import Population
+    from pymoo.operators.mutation.pm import PM
+
+    from spm_pin.problem import Bounds, SpmMutation, SpmProblem
+
+    problem = SpmProblem(Bounds.from_table({}), 7)
+    rng = np.random.default_rng(0)
+    lo, hi = np.array([80.0, 80.0, 60.0, 0.015, 0.2]), np.array([100.0, 100.0, 75.0, 0.02, 0.25])
+    Y = lo + (hi - lo) * rng.random((12, 5))  # the population, well inside the bounds (no clipping)
+    algorithm = SimpleNamespace(pop=Population.new(X=Y))
+    X = np.tile([90.0, 90.0, 67.0, 0.0175, 0.22], (300, 1))
+
+    def mutate(op: Any, seed: int) -> np.ndarray:
+        pop = Population.new(X=X.copy())
+        return op.do(problem, pop, random_state=np.random.default_rng(seed), algorithm=algorithm).get("X")
+
+    out = mutate(SpmMutation(mirror_prob=0.0, difference_prob=1.0, difference_scale=(0.2, 1.0), prob=1.0), 5)
+    D = (Y[:, None, :] - Y[None, :, :]).reshape(-1, 5)  # every ordered pair (r1, r2); r1 == r2 gives 0
+    scale = problem.xu - problem.xl
+    Dn = D / scale
+    used_pairs = set()
+    for row in out:
+        step = (row - X[0]) / scale
+        f = Dn @ step / np.maximum(np.einsum("ij,ij->i", Dn, Dn), 1e-300)
+        resid = np.linalg.norm(step[None, :] - f[:, None] * Dn, axis=1)
+        # (r1, r2) and (r2, r1) fit equally well, with F of opposite signs: exactly one has F > 0
+        match = np.flatnonzero((resid < 1e-9) & (f > 0.0))
+        assert len(match) == 1, (resid.min(), f[np.argmin(resid)])
+        k = int(match[0])
+        assert 0.2 - 1e-12 <= f[k] <= 1.0 + 1e-12
+        r1, r2 = divmod(k, len(Y))
+        assert r1 != r2
+        used_pairs.add((r1, r2))
+    assert len(used_pairs) > 50  # the pairs are drawn at random, not one fixed direction
+
+    plain = mutate(PM(prob=1.0, eta=20.0), 7)
+    some = mutate(SpmMutation(mirror_prob=0.0, difference_prob=0.3, prob=1.0, eta=20.0), 7)
+    stepped = np.any(np.abs(some - plain) > 1e-12, axis=1)
+    assert 0.2 < stepped.mean() < 0.4
+    np.testing.assert_array_equal(some[~stepped], plain[~stepped])
 
 
 def test_resume_keeps_the_study_name_of_the_config_file(tmp_path: Path) -> None:
