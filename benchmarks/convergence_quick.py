@@ -1,11 +1,12 @@
 """Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
 
     .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--jobs 2] [--config PATH]
-                                                     [--reference benchmarks/convergence.json]
+                                                     [--reference benchmarks/convergence.json] [--out FILE.json]
 
 Runs seeds 1..seeds of the config's study (``jobs`` runs at a time, each evaluated in-process) and prints
-each run's hypervolume and its ratio to the reference HV of ``--reference`` (the JSON written by
-benchmarks/convergence.py; or a number). For tuning the algorithm settings: ~2-3 min for 5 seeds on
+each run's hypervolume, its ratio to the reference HV of ``--reference`` (the JSON written by
+benchmarks/convergence.py; or a number), the share of its front in the alpha1 > 90 deg family and how many of
+its front's alpha1-mirror images cannot reach the workspace; ``--out`` also writes them as JSON. For tuning the algorithm settings: ~2-3 min for 5 seeds on
 2 cores. The reference HV is only valid for the settings it was computed with: re-run
 benchmarks/convergence.py for the figures to quote.
 """
@@ -17,20 +18,24 @@ import dataclasses
 import json
 import multiprocessing
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from spm_pin.atomic import atomic_write_text
+from spm_pin.evaluate import Evaluator
 from spm_pin.problem import ParallelSettings, StudyConfig
 from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float]:
-    """(seed, HV, fraction of the front with alpha1 > 90 deg, front size, wall time) of one run."""
+def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, int]:
+    """(seed, HV, fraction of the front with alpha1 > 90 deg, front size, wall time, number of the front's
+    alpha1-mirror images that cannot reach the workspace) of one run."""
     config_path, seed = args
     cfg = StudyConfig.from_file(config_path)
     cfg = dataclasses.replace(cfg, seed=seed, parallel=ParallelSettings(workers=1))
@@ -43,7 +48,13 @@ def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float]:
     opt = state.algorithm.opt
     X = np.asarray(opt.get("X"), dtype=float)[opt.get("feas").astype(bool).ravel()]
     upper = float(np.mean(X[:, 0] > 90.0)) if len(X) else float("nan")
-    return seed, hypervolume(F, cfg.hv_reference), upper, len(F), time.perf_counter() - t0
+    # the front's alpha1 mirrors (alpha1 -> lower + upper - alpha1): how many cannot reach the workspace (g3 > 0)
+    ev = Evaluator(cfg.evaluation, cfg.template)
+    lo, hi = cfg.bounds.lower[0], cfg.bounds.upper[0]
+    mirrors = [ev.evaluate_variables([lo + hi - x[0], *x[1:]]) for x in X]
+    unassemblable = sum((m.constraint_values["g3"] or 0.0) > 0.0 for m in mirrors)
+    wall = time.perf_counter() - t0
+    return seed, hypervolume(F, cfg.hv_reference), upper, len(F), wall, unassemblable
 
 
 def main() -> None:
@@ -52,6 +63,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time")
     parser.add_argument("--reference", default=str(ROOT / "benchmarks" / "convergence.json"))
+    parser.add_argument("--out", default="", help="also write the figures to this JSON file (atomically)")
     args = parser.parse_args()
     try:
         hv_ref = float(args.reference)
@@ -62,16 +74,43 @@ def main() -> None:
     with ctx.Pool(args.jobs) as pool:
         res = pool.map(_short_run, [(args.config, s) for s in range(1, args.seeds + 1)], chunksize=1)
     print(f"reference HV {hv_ref:.5f}\n")
-    print("| seed | HV | ratio | front | alpha1 > 90 deg | wall |")
-    print("|---:|---:|---:|---:|---:|---:|")
-    for seed, hv, upper, n, wall in res:
-        print(f"| {seed} | {hv:.5f} | {100 * hv / hv_ref:.2f} % | {n} | {100 * upper:.0f} % | {wall:.0f} s |")
+    print("| seed | HV | ratio | front | alpha1 > 90 deg | mirrors not assemblable | wall |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for seed, hv, upper, n, wall, bad in res:
+        print(f"| {seed} | {hv:.5f} | {100 * hv / hv_ref:.2f} % | {n} | {100 * upper:.0f} % | {bad} | {wall:.0f} s |")
     ratios = [r[1] / hv_ref for r in res]
     print(
         f"\nratio mean {100 * statistics.mean(ratios):.2f} %, min {100 * min(ratios):.2f} %, max "
         f"{100 * max(ratios):.2f} %, std {100 * statistics.pstdev(ratios):.2f} %; "
         f"{sum(r >= 0.98 for r in ratios)} of {len(ratios)} >= 98 %; total {time.perf_counter() - t0:.0f} s"
     )
+    if args.out:
+        summary = {
+            "command": "python benchmarks/convergence_quick.py " + " ".join(sys.argv[1:]),
+            "reference_hv": hv_ref,
+            "runs": [
+                {
+                    "seed": seed,
+                    "hv": hv,
+                    "ratio": hv / hv_ref,
+                    "n_front": n,
+                    "alpha1_above_90": upper,
+                    "mirrors_not_assemblable": bad,
+                    "wall_s": wall,
+                }
+                for seed, hv, upper, n, wall, bad in res
+            ],
+            "ratio": {
+                "mean": statistics.mean(ratios),
+                "min": min(ratios),
+                "max": max(ratios),
+                "std": statistics.pstdev(ratios),
+            },
+            "n_seeds_at_98": sum(r >= 0.98 for r in ratios),
+            "wall_s": time.perf_counter() - t0,
+        }
+        atomic_write_text(args.out, json.dumps(summary, indent=2) + "\n")
+        print(f"written {args.out}")
 
 
 if __name__ == "__main__":

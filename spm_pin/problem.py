@@ -54,6 +54,7 @@ __all__ = [
     "SpmProblem",
     "make_algorithm",
     "SpmMutation",
+    "MirrorPM",
 ]
 
 _MIDPOINT = {"alpha1": 90.0, "alpha2": 90.0, "beta": 67.5, "a": 0.0175, "R": 0.21}
@@ -354,6 +355,8 @@ class SpmMutation(PM):
     ) -> Any:
         Xp = super()._do(problem, X, *args, random_state=random_state, **kwargs)
         xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+        if self.difference_prob > 0.0 and algorithm is None:
+            raise RuntimeError("SpmMutation with difference_prob > 0 needs the algorithm (pymoo's Mating passes it)")
         pop = getattr(algorithm, "pop", None)
         if self.difference_prob > 0.0 and pop is not None and len(pop) >= 2:
             Y = np.asarray(pop.get("X"), dtype=float)
@@ -366,6 +369,14 @@ class SpmMutation(PM):
             flip = random_state.random(len(Xp)) < self.mirror_prob
             Xp[flip, 0] = xl[0] + xu[0] - Xp[flip, 0]
         return Xp
+
+
+class MirrorPM(SpmMutation):
+    """spm_pin 0.1.0's mutation (polynomial mutation and the alpha1 mirror, no difference steps), kept so that
+    checkpoints written by 0.1.0 still resume, with their behaviour. New studies use :class:`SpmMutation`."""
+
+    difference_prob = 0.0
+    difference_scale = (0.2, 1.0)
 
 
 def make_algorithm(settings: AlgorithmSettings) -> NSGA2:

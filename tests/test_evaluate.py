@@ -105,6 +105,12 @@ def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> 
     assert np.max(np.abs(ic_s - ic)) > 1e-3  # other orientations ...
     np.testing.assert_allclose(np.sort(ic_s), np.sort(ic), rtol=0, atol=1e-9)  # ... the same values
     np.testing.assert_allclose(np.sort(gap_s), np.sort(gap), rtol=0, atol=1e-9)
+    # what the study sees: the same MGCI and geometric constraints (the evaluator's own, symmetry-reduced path)
+    ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=("g1", "g2", "g3", "g4"))))
+    e, e_t = ev.evaluate_variables(x), ev.evaluate_variables(twin)
+    assert e_t.mgci == pytest.approx(e.mgci, abs=1e-12)
+    for name in ("g2", "g3", "g4"):
+        assert e_t.constraint_values[name] == pytest.approx(e.constraint_values[name], abs=1e-9)
     if b == 90.0:  # with the platform axes perpendicular to its normal, alpha1 -> 180 - alpha1 alone is a twin too
         ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
         assert ok_m.all()

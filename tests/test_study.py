@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import pickle
 import signal
 import struct
 import subprocess
@@ -357,36 +358,89 @@ def test_difference_step_moves_offspring_along_a_difference_of_two_population_me
     lo, hi = np.array([80.0, 80.0, 60.0, 0.015, 0.2]), np.array([100.0, 100.0, 75.0, 0.02, 0.25])
     Y = lo + (hi - lo) * rng.random((12, 5))  # the population, well inside the bounds (no clipping)
     algorithm = SimpleNamespace(pop=Population.new(X=Y))
-    X = np.tile([90.0, 90.0, 67.0, 0.0175, 0.22], (300, 1))
+    X = lo + (hi - lo) * rng.random((300, 5))  # the offspring before mutation, each its own base point
 
     def mutate(op: Any, seed: int) -> np.ndarray:
         pop = Population.new(X=X.copy())
         return op.do(problem, pop, random_state=np.random.default_rng(seed), algorithm=algorithm).get("X")
 
-    out = mutate(SpmMutation(mirror_prob=0.0, difference_prob=1.0, difference_scale=(0.2, 1.0), prob=1.0), 5)
+    out = mutate(SpmMutation(mirror_prob=0.0, difference_prob=1.0, difference_scale=(0.5, 0.7), prob=1.0), 5)
     D = (Y[:, None, :] - Y[None, :, :]).reshape(-1, 5)  # every ordered pair (r1, r2); r1 == r2 gives 0
     scale = problem.xu - problem.xl
     Dn = D / scale
-    used_pairs = set()
-    for row in out:
-        step = (row - X[0]) / scale
+    used_pairs, factors = set(), []
+    for x, row in zip(X, out, strict=True):
+        step = (row - x) / scale
         f = Dn @ step / np.maximum(np.einsum("ij,ij->i", Dn, Dn), 1e-300)
         resid = np.linalg.norm(step[None, :] - f[:, None] * Dn, axis=1)
         # (r1, r2) and (r2, r1) fit equally well, with F of opposite signs: exactly one has F > 0
         match = np.flatnonzero((resid < 1e-9) & (f > 0.0))
         assert len(match) == 1, (resid.min(), f[np.argmin(resid)])
         k = int(match[0])
-        assert 0.2 - 1e-12 <= f[k] <= 1.0 + 1e-12
         r1, r2 = divmod(k, len(Y))
         assert r1 != r2
         used_pairs.add((r1, r2))
+        factors.append(f[k])
     assert len(used_pairs) > 50  # the pairs are drawn at random, not one fixed direction
+    assert min(factors) >= 0.5 - 1e-12 and max(factors) <= 0.7 + 1e-12  # F from difference_scale ...
+    assert min(factors) < 0.52 and max(factors) > 0.68  # ... spread over it
 
     plain = mutate(PM(prob=1.0, eta=20.0), 7)
     some = mutate(SpmMutation(mirror_prob=0.0, difference_prob=0.3, prob=1.0, eta=20.0), 7)
     stepped = np.any(np.abs(some - plain) > 1e-12, axis=1)
     assert 0.2 < stepped.mean() < 0.4
     np.testing.assert_array_equal(some[~stepped], plain[~stepped])
+
+
+def test_study_algorithm_passes_the_population_to_the_difference_step() -> None:
+    """make_algorithm wires difference_prob/scale into the mutation, and in a real ask/tell loop pymoo hands the
+    algorithm (its population) to it: with difference_prob = 1 a missing algorithm would raise, and the
+    offspring of generation 2 must differ from those of the same seed without difference steps."""
+    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_algorithm
+
+    def second_generation(difference_prob: float) -> np.ndarray:
+        settings = AlgorithmSettings(population=10, generations=5, difference_prob=difference_prob)
+        algorithm = make_algorithm(settings)
+        assert algorithm.mating.mutation.difference_prob == difference_prob
+        assert algorithm.mating.mutation.difference_scale == (0.2, 1.0)
+        algorithm.setup(SpmProblem(Bounds.from_table({}), 1), seed=3, termination=("n_gen", 5))
+        pop = algorithm.ask()
+        X = pop.get("X")
+        _give_values(algorithm, pop, F=np.c_[X[:, 4], -X[:, 0]], G=np.zeros((len(X), 1)))
+        algorithm.tell(infills=pop)
+        return algorithm.ask().get("X")
+
+    with_steps, without = second_generation(1.0), second_generation(0.0)
+    assert with_steps.shape == without.shape
+    assert not np.allclose(with_steps, without)
+
+
+def _give_values(algorithm: Any, pop: Any, F: np.ndarray, G: np.ndarray) -> None:
+    """Give ``pop`` the objective and constraint values F, G (as spm_pin.study does)."""
+    from pymoo.core.evaluator import Evaluator as PymooEvaluator
+    from pymoo.problems.static import StaticProblem
+
+    PymooEvaluator().eval(StaticProblem(algorithm.problem, F=F, G=G), pop)
+
+
+def test_mutation_of_a_0_1_0_checkpoint_resumes_with_its_behaviour() -> None:
+    """A MirrorPM unpickled from a 0.1.0 checkpoint has no difference_* attributes: it must still mutate, as
+    0.1.0 did (polynomial mutation and the mirror, no difference steps)."""
+    from pymoo.core.population import Population
+
+    from spm_pin.problem import Bounds, MirrorPM, SpmMutation, SpmProblem
+
+    problem = SpmProblem(Bounds.from_table({}), 7)
+    new = SpmMutation(mirror_prob=0.1, prob=1.0, eta=20.0)
+    old = MirrorPM.__new__(MirrorPM)
+    old.__dict__.update({k: v for k, v in new.__dict__.items() if not k.startswith("difference")})
+    assert "difference_prob" not in old.__dict__
+    old = pickle.loads(pickle.dumps(old))
+    X = np.tile([60.0, 90.0, 80.0, 0.01, 0.2], (100, 1))
+    outs = [
+        op.do(problem, Population.new(X=X.copy()), random_state=np.random.default_rng(4)).get("X") for op in (old, new)
+    ]
+    np.testing.assert_array_equal(outs[0], outs[1])
 
 
 def test_resume_keeps_the_study_name_of_the_config_file(tmp_path: Path) -> None:
