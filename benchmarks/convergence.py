@@ -1,7 +1,7 @@
-"""Convergence of the paper's NSGA-II settings (40 x 200) against a reference front from 5x longer runs.
+"""Convergence of the study's search at the paper's budget (40 x 200) against a reference front from 5x longer runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
-                                               [--out benchmarks/convergence.json]
+                                               [--out benchmarks/convergence.json] [--also-reference FILE.json]
 
 For every seed s = 1..seeds, one run of ``factor`` times the config's generations (40 x 1000) with the
 config's algorithm settings; the feasible front of the population after the config's generations
@@ -11,7 +11,10 @@ seed: the termination criterion draws no random numbers and changes nothing else
 The reference front is the non-dominated set of the feasible fronts of all long runs; the hypervolumes
 use the config's reference point (mass 12 kg, MGCI 1.0). Prints a markdown table (seed, HV of the
 40 x 200 front, ratio to the reference HV, HV of the long run) and the spread over the seeds (target:
-ratio >= 98 %), and writes the same figures to ``--out`` (JSON, written atomically).
+ratio >= 98 %), and writes the same figures to ``--out`` (JSON, written atomically). ``--also-reference``
+takes the ``reference_front`` of an earlier such JSON (e.g. of other algorithm settings) and also reports each
+run's ratio to the non-dominated union of both references (the best front known), so that a change of the
+algorithm cannot look better by weakening its own reference.
 """
 
 from __future__ import annotations
@@ -74,9 +77,26 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=0, help="0 = all cores")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "convergence.json"), help="JSON results")
     parser.add_argument("--check", action="store_true", help="also run each short run separately and compare")
+    parser.add_argument("--also-reference", default="", help="an earlier convergence JSON: also the ratio to both")
     args = parser.parse_args()
     base = StudyConfig.from_file(args.config)
     base = dataclasses.replace(base, parallel=ParallelSettings(workers=args.workers))
+    F_earlier = np.zeros((0, 2))
+    if args.also_reference:  # read (and checked) before the runs, not after them
+        try:
+            earlier = json.loads(Path(args.also_reference).read_text(encoding="utf-8"))
+            F_earlier = np.array([[d["mass"], d["mgci"]] for d in earlier["reference_front"]], dtype=float)
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            parser.error(
+                f"--also-reference {args.also_reference}: not a convergence JSON with a reference_front ({exc})"
+            )
+        if list(earlier.get("hv_reference_point", [])) != list(base.hv_reference):
+            parser.error(
+                f"--also-reference {args.also_reference}: its hypervolume reference point "
+                f"{earlier.get('hv_reference_point')} is not the config's {list(base.hv_reference)}"
+            )
+        if F_earlier.shape[0] == 0:
+            parser.error(f"--also-reference {args.also_reference}: its reference_front is empty")
     backend = make_backend(base.evaluation, base.template, base.parallel)
     gens = base.algorithm.generations
     long_gens = gens * args.factor
@@ -124,6 +144,23 @@ def main() -> None:
     hv_ref = hypervolume(ref_front, base.hv_reference)
     for r in rows:
         r["ratio"] = r["hv"] / hv_ref
+    best_known: dict = {}
+    if len(F_earlier):
+        both = np.concatenate([ref_front, F_earlier])
+        hv_best = hypervolume(both[non_dominated(both)], base.hv_reference)
+        for r in rows:
+            r["ratio_best_known"] = r["hv"] / hv_best
+        best_known = {
+            "also_reference": _relative(args.also_reference),
+            "also_reference_hv": hypervolume(F_earlier, base.hv_reference),
+            "best_known_hv": hv_best,
+            "ratio_best_known": {
+                "mean": statistics.mean(r["ratio_best_known"] for r in rows),
+                "min": min(r["ratio_best_known"] for r in rows),
+                "max": max(r["ratio_best_known"] for r in rows),
+            },
+            "n_seeds_at_98_best_known": sum(r["ratio_best_known"] >= 0.98 for r in rows),
+        }
     hvs = [r["hv"] for r in rows]
     ratios = [r["ratio"] for r in rows]
     wall = time.perf_counter() - t0
@@ -147,6 +184,7 @@ def main() -> None:
         "ratio": spread(ratios),
         "n_seeds_at_98": sum(r >= 0.98 for r in ratios),
         "target_ratio": 0.98,
+        **best_known,
         "wall_s": wall,
         "workers": base.parallel.n_workers,
         "python": platform.python_version(),
@@ -174,6 +212,14 @@ def main() -> None:
         f"{summary['n_seeds_at_98']} of {args.seeds} seeds reach >= 98 % of the reference HV; total {wall:.0f} s "
         f"({base.parallel.n_workers} workers)",
     ]
+    if best_known:
+        lines += [
+            "",
+            f"Against the union with {best_known['also_reference']} (HV {best_known['also_reference_hv']:.5f}): "
+            f"best-known HV {best_known['best_known_hv']:.5f}; ratios "
+            + " / ".join(f"{100 * r['ratio_best_known']:.2f} %" for r in rows)
+            + f"; {best_known['n_seeds_at_98_best_known']} of {args.seeds} >= 98 %",
+        ]
     print("\n".join(lines))
     atomic_write_text(args.out, json.dumps(summary, indent=2) + "\n")
     print(f"written {args.out}")

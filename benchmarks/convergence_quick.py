@@ -1,13 +1,14 @@
 """Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
 
-    .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--jobs 2] [--config PATH]
+    .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--first-seed 1] [--jobs 2] [--config PATH]
                                                      [--reference benchmarks/convergence.json] [--out FILE.json]
 
-Runs seeds 1..seeds of the config's study (``jobs`` runs at a time, each evaluated in-process) and prints
-each run's hypervolume, its ratio to the reference HV of ``--reference`` (the JSON written by
-benchmarks/convergence.py; or a number), the share of its front in the alpha1 > 90 deg family and how many of
-its front's alpha1-mirror images cannot reach the workspace; ``--out`` also writes them as JSON. For tuning the algorithm settings: ~2-3 min for 5 seeds on
-2 cores. The reference HV is only valid for the settings it was computed with: re-run
+Runs seeds first-seed .. first-seed + seeds - 1 of the config's study (``jobs`` runs at a time, each
+evaluated in-process) and prints each run's hypervolume, its ratio to the reference HV of ``--reference``
+(the JSON written by benchmarks/convergence.py; or a number), the share of its front in the alpha1 > 90 deg
+family (strictly above 90) and how many of its front's alpha1-mirror images cannot reach the workspace;
+``--out`` also writes them as JSON. For tuning the algorithm settings: ~2-3 min for 5 seeds on 2 cores, with
+the same search. The reference HV is only valid for the settings it was computed with: re-run
 benchmarks/convergence.py for the figures to quote.
 """
 
@@ -60,11 +61,14 @@ def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, in
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=5, help="number of seeds")
+    parser.add_argument("--first-seed", type=int, default=1, help="the first seed")
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time")
     parser.add_argument("--reference", default=str(ROOT / "benchmarks" / "convergence.json"))
     parser.add_argument("--out", default="", help="also write the figures to this JSON file (atomically)")
     args = parser.parse_args()
+    if args.seeds < 1 or args.first_seed < 0 or args.jobs < 1:
+        parser.error("--seeds and --jobs must be >= 1 and --first-seed >= 0")
     try:
         hv_ref = float(args.reference)
     except ValueError:
@@ -72,7 +76,9 @@ def main() -> None:
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(args.jobs) as pool:
-        res = pool.map(_short_run, [(args.config, s) for s in range(1, args.seeds + 1)], chunksize=1)
+        res = pool.map(
+            _short_run, [(args.config, s) for s in range(args.first_seed, args.first_seed + args.seeds)], chunksize=1
+        )
     print(f"reference HV {hv_ref:.5f}\n")
     print("| seed | HV | ratio | front | alpha1 > 90 deg | mirrors not assemblable | wall |")
     print("|---:|---:|---:|---:|---:|---:|---:|")

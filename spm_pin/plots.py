@@ -96,34 +96,60 @@ def pareto_plot(
     return _save(fig, path)
 
 
-def scatter_matrix_plot(path: str | Path, data: np.ndarray, names: Sequence[str], title: str = "") -> Path:
+def scatter_matrix_plot(
+    path: str | Path,
+    data: np.ndarray,
+    names: Sequence[str],
+    title: str = "",
+    groups: Sequence[tuple[str, np.ndarray]] | None = None,
+) -> Path:
     """Fig. 11: scatter plots above the diagonal, correlation coefficients below, densities on it.
 
-    data: (n, k) columns named ``names`` (e.g. mass, MGCI and the five design variables).
+    data: (n, k) columns named ``names`` (e.g. mass, MGCI and the five design variables). groups: optional
+    (label, row mask) pairs (the families of designs): the points are coloured by group, and below the
+    diagonal each non-empty group's correlation (of >= 3 points) is written under that of all the points.
     """
     data = np.asarray(data, dtype=float)
     k = data.shape[1]
+    colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+    shown = [(label, np.asarray(m, dtype=bool)) for label, m in (groups or []) if np.any(m)]
     fig, axes = plt.subplots(k, k, figsize=(1.45 * k + 1.0, 1.45 * k + 1.0), squeeze=False)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = np.corrcoef(data, rowvar=False) if data.shape[0] > 1 else np.full((k, k), np.nan)
+
+    def corr_of(rows: np.ndarray, at_least: int) -> np.ndarray:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.corrcoef(rows, rowvar=False) if rows.shape[0] >= at_least else np.full((k, k), np.nan)
+
+    corr = corr_of(data, 2)
+    group_corr = [corr_of(data[m], 3) for _, m in shown] if len(shown) > 1 else []
     for i in range(k):
         for j in range(k):
             ax = axes[i, j]
             ax.tick_params(labelsize=6)
             if i < j:
-                ax.scatter(data[:, j], data[:, i], s=4, color="tab:blue")
+                if len(shown) > 1:
+                    for (label, m), colour in zip(shown, colours, strict=False):
+                        ax.scatter(data[m, j], data[m, i], s=4, color=colour, label=label)
+                else:
+                    ax.scatter(data[:, j], data[:, i], s=4, color="tab:blue")
             elif i > j:
-                val = corr[i, j]
-                ax.text(
-                    0.5,
-                    0.5,
-                    "n/a" if not np.isfinite(val) else f"{val:.3f}",
-                    ha="center",
-                    va="center",
-                    fontsize=10,
-                    transform=ax.transAxes,
-                    color="tab:red" if np.isfinite(val) and val < 0 else "tab:blue",
-                )
+                lines: list[tuple[str, float, str | None]] = [
+                    ("all" if group_corr else "", corr[i, j], "k" if group_corr else None)
+                ]
+                lines += [
+                    (name, c[i, j], colour) for (name, _), c, colour in zip(shown, group_corr, colours, strict=False)
+                ]
+                for n_line, (tag, val, tint) in enumerate(lines):
+                    text = "n/a" if not np.isfinite(val) else f"{val:.3f}"
+                    ax.text(
+                        0.5,
+                        0.5 + 0.24 * ((len(lines) - 1) / 2 - n_line),
+                        f"{tag} {text}".strip() if len(lines) > 1 else text,
+                        ha="center",
+                        va="center",
+                        fontsize=10 if len(lines) == 1 else 6.5,
+                        transform=ax.transAxes,
+                        color=tint or ("tab:red" if np.isfinite(val) and val < 0 else "tab:blue"),
+                    )
                 ax.set_xticks([])
                 ax.set_yticks([])
             else:
@@ -145,6 +171,9 @@ def scatter_matrix_plot(path: str | Path, data: np.ndarray, names: Sequence[str]
                 ax.set_xlabel(names[j], fontsize=8)
             if j == 0:
                 ax.set_ylabel(names[i], fontsize=8)
+    if len(shown) > 1:
+        handles, labels = axes[0, k - 1].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="upper left", fontsize=8, markerscale=3, frameon=False)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

@@ -4,12 +4,13 @@ Layout (every file written atomically; ``summary.json`` is written last and mark
 
     config.toml          the config as run (CLI overrides applied)
     checkpoint.pkl       the resumable state (spm_pin.study)
-    pareto.csv           the feasible non-dominated designs of the final population (or, when none is
-                         feasible, the least infeasible one): variables [deg, m], objectives, g1..g7
+    pareto.csv           the feasible non-dominated designs of the final population (of both
+                         families' populations with split_families; when none is feasible, the least
+                         infeasible one): variables [deg, m], objectives, g1..g7
     history.csv          every evaluated individual with its generation (columns: study.HISTORY_COLUMNS)
     summary.json         seed, versions, evaluations, wall time, hypervolume per generation, selected
-                         designs, Fig. 11 statistics
-    pareto.png, scatter_matrix.png, convergence.png
+                         designs, Fig. 11 statistics (of the whole front and of each family)
+    pareto.png, scatter_matrix.png (points coloured by family), convergence.png
     designs/<ID-I|ID-II|ID-III>/  design.toml, evaluation.json, torques.png, spm.urdf
 
 Selected designs (like the paper's Table 5): ID-I = the best-MGCI extreme of the front (heaviest), ID-III
@@ -31,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from .evaluate import CONSTRAINT_NAMES, VARIABLE_NAMES
+from .problem import FAMILY_SPLIT_DEG
 
 __all__ = [
     "PARETO_COLUMNS",
@@ -40,6 +42,9 @@ __all__ = [
     "SelectedDesign",
     "select_designs",
     "fig11_statistics",
+    "fig11_by_family",
+    "family_mask",
+    "FAMILIES",
     "json_text",
 ]
 
@@ -234,6 +239,27 @@ def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
     return out
 
 
+#: the two families of designs (spm_pin.problem.FamilySplitSearch); the paper's Fig. 11 is of the first
+FAMILIES = ("alpha1 < 90", "alpha1 > 90")
+
+
+def family_mask(X: np.ndarray, family: str) -> np.ndarray:
+    """Rows of X (n, 5) [deg, m] in ``family`` (one of FAMILIES; a design at alpha1 = 90 deg counts as the
+    first, where the families meet)."""
+    alpha1 = np.asarray(X, dtype=float).reshape(-1, 5)[:, 0]
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")
+    return alpha1 <= FAMILY_SPLIT_DEG if family == FAMILIES[0] else alpha1 > FAMILY_SPLIT_DEG
+
+
+def fig11_by_family(X: np.ndarray, F: np.ndarray) -> dict[str, dict[str, Any]]:
+    """:func:`fig11_statistics` of each family of the Pareto set apart (the paper's front is all of the first;
+    over a front of both, alpha1's correlations mix two opposite trends)."""
+    X = np.asarray(X, dtype=float).reshape(-1, 5)
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    return {label: fig11_statistics(X[m], F[m]) for label in FAMILIES for m in [family_mask(X, label)]}
+
+
 # --------------------------------------------------------------------------------------------- writing
 def _pareto_indices(history: np.ndarray, X: np.ndarray) -> list[int]:
     """Row of ``history`` (last occurrence) holding each row of X exactly."""
@@ -345,7 +371,9 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
                 "constraints": ev.constraint_values,
             },
         }
-    fig11 = fig11_statistics(X, F) if bool(np.any(feas)) else {"n_designs": 0}
+    fig11: dict[str, Any] = fig11_statistics(X, F) if bool(np.any(feas)) else {"n_designs": 0}
+    if bool(np.any(feas)):
+        fig11["by_family"] = fig11_by_family(X, F)
     if config.outputs.plots:
         from . import plots
 
@@ -363,6 +391,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
             np.column_stack([F, X]),
             ["m_spm [kg]", "MGCI", "alpha1 [deg]", "alpha2 [deg]", "beta [deg]", "a [m]", "R [m]"],
             title=f"{config.name}: Pareto set (Fig. 11)",
+            groups=[(label, family_mask(X, label)) for label in FAMILIES] if bool(np.any(feas)) else None,
         )
         plots.convergence_plot(out / "convergence.png", state.hv, config.hv_reference)
 

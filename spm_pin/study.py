@@ -1,7 +1,9 @@
 """A design study: NSGA-II over Eq. 31 with checkpoints, resume and parallel or distributed evaluation.
 
-The search uses pymoo's ask/tell interface. After every generation the whole state (the pickled pymoo
-algorithm, which holds its ``numpy.random.Generator``, the history of evaluated individuals and the
+The search (:func:`spm_pin.problem.make_search`: one pymoo NSGA-II per family of designs, or one in all
+with ``split_families = false``) uses pymoo's
+ask/tell interface. After every generation the whole state (the pickled search, whose NSGA-IIs hold their
+``numpy.random.Generator``, the history of evaluated individuals and the
 hypervolume trace) is written atomically to ``checkpoint.pkl``; a checkpoint is also written right after
 set-up (generation 0). A run interrupted at any point (Ctrl-C, or the hidden ``--stop-after K``) resumes
 from its last checkpoint and ends with exactly the result of an uninterrupted run with the same seed:
@@ -39,7 +41,7 @@ from .atomic import atomic_write
 from .design import Design
 from .errors import SpmError
 from .evaluate import CONSTRAINT_NAMES, VARIABLE_NAMES, Evaluation, EvaluationSettings, Evaluator
-from .problem import ParallelSettings, SpmProblem, StudyConfig, make_algorithm
+from .problem import ParallelSettings, SpmProblem, StudyConfig, make_search
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -217,10 +219,12 @@ class StudyState:
     """Everything needed to continue a study (pickled into the checkpoint).
 
     Attributes:
-        config_raw: the config tables as run; algorithm: the pymoo NSGA-II object (with its RNG);
+        config_raw: the config tables as run; algorithm: the search (:class:`spm_pin.problem.FamilySplitSearch`,
+        or one pymoo NSGA-II, with their RNGs);
         generation: completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an
         uncomputed constraint); hv: hypervolume after each generation; wall_time: seconds spent so far;
-        complete: True once the last generation is done.
+        complete: True once the last generation is done (or the search has ended early: pymoo ends an NSGA-II
+        whose mating yields no new distinct design).
     """
 
     config_raw: dict[str, Any]
@@ -239,9 +243,9 @@ class StudyState:
 
 
 def new_state(config: StudyConfig) -> StudyState:
-    """A freshly set-up algorithm (its random state seeded with ``config.seed``)."""
+    """A freshly set-up search (its random state seeded from ``config.seed``)."""
     problem = SpmProblem(config.bounds, len(config.evaluation.constraints.active))
-    algorithm = make_algorithm(config.algorithm)
+    algorithm = make_search(config.algorithm)
     algorithm.setup(problem, seed=config.seed, termination=("n_gen", config.algorithm.generations), verbose=False)
     return StudyState(config_raw=dict(config.raw), algorithm=algorithm)
 
@@ -324,6 +328,13 @@ def run_generations(
             if stop_after is not None and state.generation >= stop_after:
                 raise StudyInterrupted(state.generation, out)
             pop = algorithm.ask()
+            if pop is None:  # pymoo ends a search whose mating yields no new distinct design: nothing more to do
+                state.complete = True
+                state.wall_time = time.perf_counter() - t_start
+                write_checkpoint(out, state)
+                if progress is not None:
+                    progress(state, state.wall_time)
+                break
             X = np.asarray(pop.get("X"), dtype=float)
             evals = backend.map(X)
             F = np.array([[e.mass, e.mgci] for e in evals], dtype=float)

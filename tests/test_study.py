@@ -106,6 +106,9 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
         feas = np.array([[float(r["mass"]), float(r["mgci"])] for r in history if r["feasible"] == "true"])
         for f in feas:
             assert not np.any(np.all(f <= F, axis=1) & np.any(f < F, axis=1))
+        by_family = summary["fig11"]["by_family"]
+        low = sum(float(r["alpha1_deg"]) <= 90.0 for r in pareto)
+        assert (by_family["alpha1 < 90"]["n_designs"], by_family["alpha1 > 90"]["n_designs"]) == (low, len(F) - low)
         for sel in summary["selected"]:
             folder = out / "designs" / sel["id"]
             assert _png_size(folder / "torques.png")[0] > 300
@@ -198,6 +201,10 @@ BAD = [
     ("[algorithm]\ncrossover_prob = 1.5\n", "algorithm.crossover_prob"),
     ("[algorithm]\ndifference_prob = -0.1\n", "algorithm.difference_prob"),
     ("[algorithm]\ndifference_scale = [1.0, 0.5]\n", "algorithm.difference_scale"),
+    ("[algorithm]\nmirror_prob = 0.1\n", "algorithm.mirror_prob"),  # the mirror needs split_families = false
+    ("[algorithm]\npopulation = 6\n", "algorithm.population"),  # 4 per family at least
+    ("[algorithm]\nbeta_face_fraction = 1.5\n", "algorithm.beta_face_fraction"),
+    ("[algorithm]\nsplit_families = 1\n", "algorithm.split_families"),
     ("[workspace]\nn_phi = 0\n", "workspace.n_phi"),
     ("[constraints]\nactive = ['g9']\n", "constraints.active"),
     ("[stiffness]\nmoment_set = 'sphere'\n", "stiffness.moment_set"),
@@ -453,3 +460,283 @@ def test_resume_keeps_the_study_name_of_the_config_file(tmp_path: Path) -> None:
     assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--stop-after", "1"]) == 130
     assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
     assert json.loads((out / "summary.json").read_text())["name"] == "my-study"
+
+
+def _nondominated_feasible(F: np.ndarray, CV: np.ndarray) -> set[int]:
+    """Indices of the feasible points of F that no other feasible point dominates (brute force)."""
+    feas = np.flatnonzero(CV <= 0.0)
+    return {int(i) for i in feas if not any(np.all(F[j] <= F[i]) and np.any(F[j] < F[i]) for j in feas if j != i)}
+
+
+def test_family_split_search_keeps_each_family_in_its_half_and_fronts_their_union() -> None:
+    """Two NSGA-IIs of population / 2: the first proposes only alpha1 <= 90 deg, the second only >= 90 deg, in
+    every generation; opt is the non-dominated feasible subset of the union (checked by brute force); the search
+    is deterministic and survives a pickle round trip (the checkpoint) mid-run."""
+    from spm_pin.problem import AlgorithmSettings, Bounds, FamilySplitSearch, SpmProblem, make_search
+
+    def values(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # two competing objectives, minimal on different sides of alpha1 = 90, and one constraint: beta <= 85
+        F = np.c_[np.abs(X[:, 0] - 60.0) + X[:, 4], np.abs(X[:, 0] - 120.0) + 10.0 * X[:, 3]]
+        return F, (X[:, 2] - 85.0).reshape(-1, 1)
+
+    def start() -> FamilySplitSearch:
+        search = make_search(AlgorithmSettings(population=11, generations=6))
+        assert isinstance(search, FamilySplitSearch)
+        search.setup(SpmProblem(Bounds.from_table({}), 1), seed=5, termination=("n_gen", 6))
+        return search
+
+    def step(search: FamilySplitSearch) -> np.ndarray:
+        pop = search.ask()
+        X = pop.get("X")
+        F, G = values(X)
+        _give_values(search, pop, F=F, G=G)
+        search.tell(infills=pop)
+        return X
+
+    search = start()
+    assert [(a.problem.xl[0], a.problem.xu[0], a.pop_size) for a in search.islands] == [
+        (45.0, 90.0, 6),  # the odd one to the paper's family
+        (90.0, 135.0, 5),
+    ]
+    trace = []
+    while search.has_next():
+        X = step(search)
+        n_low = sum(len(a.off) for a in search.islands[:1])
+        assert np.all(X[:n_low, 0] <= 90.0) and np.all(X[n_low:, 0] >= 90.0)
+        trace.append(X)
+        union = search.pop
+        assert union is not None and len(union) == 11
+        F, CV = union.get("F"), union.get("CV").ravel()
+        expected = _nondominated_feasible(F, CV)
+        got = {tuple(x) for x in search.opt.get("X")}
+        assert expected and got == {tuple(union[i].X) for i in expected}
+        if len(trace) == 3:
+            resumed = pickle.loads(pickle.dumps(search))
+    assert len(trace) == 6
+    assert {x[0] > 90.0 for x in search.opt.get("X")} == {False, True}  # both families on this front
+    again = start()
+    for X in trace:
+        np.testing.assert_array_equal(step(again), X)
+    for X in trace[3:]:
+        np.testing.assert_array_equal(step(resumed), X)
+
+
+def test_family_split_with_alpha1_bounds_on_one_side_is_one_population() -> None:
+    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+
+    search = make_search(AlgorithmSettings(population=10, generations=2))
+    search.setup(SpmProblem(Bounds.from_table({"alpha1": [45.0, 80.0]}), 1), seed=1, termination=("n_gen", 2))
+    assert [(a.problem.xl[0], a.problem.xu[0], a.pop_size) for a in search.islands] == [(45.0, 80.0, 10)]
+    pop = search.ask()
+    assert len(pop) == 10
+    with pytest.raises(RuntimeError, match="ask"):
+        search.tell(infills=pop[:4])
+
+
+def test_face_sampling_puts_its_share_on_the_beta_bound() -> None:
+    from spm_pin.problem import Bounds, FaceSampling, SpmProblem
+
+    problem = SpmProblem(Bounds.from_table({}), 1)
+    X = FaceSampling(0.5).do(problem, 40, random_state=np.random.default_rng(2)).get("X")
+    on_face = X[:, 2] == 90.0
+    assert on_face.sum() == 20
+    assert np.all(X[~on_face, 2] < 90.0) and np.ptp(X[~on_face, 2]) > 20.0  # the others uniform in [45, 90]
+    assert np.all(X >= problem.xl) and np.all(X <= problem.xu)
+    none = FaceSampling(0.0).do(problem, 40, random_state=np.random.default_rng(2)).get("X")
+    assert not np.any(none[:, 2] == 90.0)
+
+
+def test_split_families_false_gives_one_population_with_the_mirror(tmp_path: Path) -> None:
+    """The 0.1 search (one NSGA-II, the alpha1 mirror) is still available, and accepts a population of 6."""
+    from spm_pin.problem import AlgorithmSettings
+
+    settings = AlgorithmSettings.from_table({"split_families": False, "mirror_prob": 0.1, "population": 6})
+    assert (settings.split_families, settings.mirror_prob, settings.population) == (False, 0.1, 6)
+    text = TINY.replace("population = 8\n", "population = 6\nsplit_families = false\nmirror_prob = 0.1\n")
+    out = tmp_path / "one"
+    assert cli.main(["study", "run", str(_write(tmp_path, text + NO_PICTURES)), "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["algorithm"]["split_families"] is False and summary["algorithm"]["mirror_prob"] == 0.1
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+
+    from spm_pin.study import load_checkpoint
+
+    algorithm = load_checkpoint(out).algorithm
+    assert type(algorithm) is NSGA2 and algorithm.pop_size == 6 and algorithm.mating.mutation.mirror_prob == 0.1
+
+
+def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(tmp_path: Path) -> None:
+    """A 0.1 checkpoint holds one NSGA-II whose mutation is a MirrorPM without difference_* attributes, and a
+    config without split_families, mirror_prob or difference_prob (whose defaults have changed since): resume
+    must read it as the search it is (from its pickled mutation), not fail on today's defaults or misreport
+    them, and end as an uninterrupted run of the same search does."""
+    from spm_pin.problem import MirrorPM
+    from spm_pin.study import load_checkpoint, write_checkpoint
+
+    text = TINY.replace(
+        "population = 8\n",
+        "population = 8\nsplit_families = false\nmirror_prob = 0.1\nbeta_face_fraction = 0.0\ndifference_prob = 0.0\n",
+    )
+    out = tmp_path / "old"
+    cfg = _write(tmp_path, text + NO_PICTURES)
+    assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--stop-after", "1"]) == 130
+    state = load_checkpoint(out)
+    now = state.algorithm.mating.mutation
+    old = MirrorPM.__new__(MirrorPM)  # what unpickling a 0.1.0 MirrorPM gives: its attributes, today's class
+    old.__dict__.update(now.__dict__)
+    for attribute in ("difference_prob", "difference_scale"):  # 0.1.0's MirrorPM had neither
+        del old.__dict__[attribute]
+    state.algorithm.mating.mutation = old
+    for key in ("split_families", "mirror_prob", "beta_face_fraction", "difference_prob"):  # as 0.1 wrote it
+        state.config_raw["algorithm"].pop(key, None)
+    write_checkpoint(out, state)
+    assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    algorithm = summary["algorithm"]
+    assert (algorithm["split_families"], algorithm["mirror_prob"], algorithm["difference_prob"]) == (False, 0.1, 0.0)
+    assert type(load_checkpoint(out).algorithm.mating.mutation) is MirrorPM
+    fresh = tmp_path / "fresh"
+    assert cli.main(["study", "run", str(cfg), "--out", str(fresh), "--quiet"]) == 0
+    assert _front(out) == _front(fresh)
+
+
+@pytest.mark.parametrize(
+    ("alpha1", "expected"), [((45.0, 90.0), [(45.0, 90.0, 10)]), ((90.0, 135.0), [(90.0, 135.0, 10)])]
+)
+def test_family_split_with_alpha1_bounds_ending_at_90_is_one_population(
+    alpha1: tuple[float, float], expected: list[tuple[float, float, int]]
+) -> None:
+    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+
+    search = make_search(AlgorithmSettings(population=10, generations=2))
+    search.setup(SpmProblem(Bounds.from_table({"alpha1": list(alpha1)}), 1), seed=1, termination=("n_gen", 2))
+    assert [(a.problem.xl[0], a.problem.xu[0], a.pop_size) for a in search.islands] == expected
+
+
+def test_family_split_islands_get_different_seeds_and_reject_what_they_cannot_run() -> None:
+    from spm_pin.problem import AlgorithmSettings, Bounds, FamilySplitSearch, SpmProblem
+
+    problem = SpmProblem(Bounds.from_table({}), 1)
+    search = FamilySplitSearch(AlgorithmSettings(population=8, generations=2)).setup(
+        problem, seed=3, termination=("n_gen", 2)
+    )
+    seeds = [a.seed for a in search.islands]
+    assert len(set(seeds)) == 2
+    first = [np.asarray(a.ask().get("X"))[:, 1:] for a in search.islands]  # alpha1 ranges differ by design
+    assert not np.allclose(first[0], first[1])
+    with pytest.raises(ValueError, match="mirror_prob"):
+        FamilySplitSearch(AlgorithmSettings(population=8, generations=2, mirror_prob=0.1)).setup(
+            problem, seed=3, termination=("n_gen", 2)
+        )
+    with pytest.raises(ValueError, match=">= 4"):
+        FamilySplitSearch(AlgorithmSettings(population=7, generations=2)).setup(
+            problem, seed=3, termination=("n_gen", 2)
+        )
+
+
+def test_family_split_front_when_one_family_or_both_have_no_feasible_design() -> None:
+    """opt is the other family's feasible front if one family has none, and the least infeasible design(s) of
+    the union if neither has any (pymoo's rule for one population)."""
+    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+
+    def run(feasible: Any) -> Any:
+        search = make_search(AlgorithmSettings(population=8, generations=3))
+        search.setup(SpmProblem(Bounds.from_table({}), 1), seed=2, termination=("n_gen", 3))
+        while search.has_next():
+            pop = search.ask()
+            X = pop.get("X")
+            F = np.c_[X[:, 4], X[:, 3]]
+            G = np.where(feasible(X), -1.0, 1.0 + np.abs(X[:, 0] - 100.0)).reshape(-1, 1)
+            _give_values(search, pop, F=F, G=G)
+            search.tell(infills=pop)
+        return search
+
+    high_only = run(lambda X: X[:, 0] > 90.0).opt
+    assert len(high_only) >= 1 and np.all(high_only.get("X")[:, 0] > 90.0) and np.all(high_only.get("feas"))
+    union = run(lambda X: np.zeros(len(X), dtype=bool))
+    best = union.opt
+    assert not np.any(best.get("feas"))
+    assert np.all(best.get("CV").ravel() == union.pop.get("CV").min())
+
+
+def test_family_split_goes_on_when_one_family_can_no_longer_propose() -> None:
+    """pymoo ends an NSGA-II whose mating yields no new distinct design (ask() -> None): the other family's
+    search goes on, alone, and ask() is None once both have ended; the study then stops cleanly."""
+    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+
+    search = make_search(AlgorithmSettings(population=8, generations=6))
+    search.setup(SpmProblem(Bounds.from_table({}), 1), seed=2, termination=("n_gen", 6))
+
+    def step() -> int:
+        pop = search.ask()
+        if pop is None:
+            return 0
+        X = pop.get("X")
+        _give_values(search, pop, F=np.c_[X[:, 4], X[:, 3]], G=-np.ones((len(X), 1)))
+        search.tell(infills=pop)
+        return len(pop)
+
+    assert step() == 8
+
+    asked: list[int] = []
+
+    def cannot_propose() -> None:  # as pymoo's NSGA-II does when its mating cannot produce a new design
+        asked.append(1)
+
+    search.islands[1].ask = cannot_propose
+    before = [a.n_gen for a in search.islands]
+    assert step() == 4 and search.has_next()
+    assert [a.n_gen for a in search.islands] == [before[0] + 1, before[1]]
+    assert step() == 4 and asked == [1]  # the ended family is not asked again
+    del search.islands[1].ask  # (the patch does not pickle) the real ask would propose again if it were asked
+    search = pickle.loads(pickle.dumps(search))  # a checkpoint keeps which family has ended
+    assert step() == 4 and search.has_next()
+    search.islands[0].ask = lambda: None
+    assert search.ask() is None and not search.has_next()
+
+
+def test_study_ends_cleanly_when_the_search_can_no_longer_propose(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from spm_pin import study
+    from spm_pin.problem import ParallelSettings
+
+    config = StudyConfig.from_config(tomllib.loads(TINY), default_name="tiny")
+    backend = study.make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
+    state = study.new_state(config)
+    written: list[tuple[int, bool]] = []
+    monkeypatch.setattr(study, "write_checkpoint", lambda out, st: written.append((st.generation, st.complete)))
+    state.algorithm.ask = lambda: None
+    study.run_generations(state, config, backend, tmp_path)
+    assert state.generation == 0 and state.complete and written == [(0, True)]
+
+
+def test_study_of_one_generation(tmp_path: Path) -> None:
+    out = tmp_path / "one"
+    text = TINY.replace("generations = 3", "generations = 1")
+    assert cli.main(["study", "run", str(_write(tmp_path, text + NO_PICTURES)), "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["hypervolume"]) == 1
+    rows = _csv(out / "history.csv")
+    assert len(rows) == 8 and {r["generation"] for r in rows} == {"1"}
+
+
+def test_fig11_by_family_separates_trends_that_the_whole_front_mixes() -> None:
+    """Mass falling with alpha1 in each family (exactly linear: correlation -1 in each), the heavier family at the
+    larger alpha1, so that over both the correlation is positive; a design at alpha1 = 90 counts as the first."""
+    from spm_pin.results import FAMILIES, family_mask, fig11_by_family, fig11_statistics
+
+    alpha1 = np.array([50.0, 55.0, 60.0, 90.0, 120.0, 125.0, 130.0])
+    X = np.column_stack([alpha1, 80.0 + 0.1 * alpha1, np.full(7, 89.0), np.full(7, 0.013), 0.14 + 1e-4 * alpha1])
+    mass = np.where(alpha1 <= 90.0, 9.0 - 0.01 * (alpha1 - 50.0), 10.0 - 0.01 * (alpha1 - 120.0))
+    F = np.column_stack([mass, 1.0 - mass / 20.0])
+    assert family_mask(X, FAMILIES[0]).tolist() == [True, True, True, True, False, False, False]
+    whole = fig11_statistics(X, F)["paper_checks"]["mass_alpha1"]["value"]
+    by = fig11_by_family(X, F)
+    assert whole > 0.5
+    assert (by["alpha1 < 90"]["n_designs"], by["alpha1 > 90"]["n_designs"]) == (4, 3)
+    for label in FAMILIES:
+        assert by[label]["paper_checks"]["mass_alpha1"]["value"] == pytest.approx(-1.0, abs=1e-12)
+        assert by[label]["paper_checks"]["mass_mgci"]["value"] == pytest.approx(-1.0, abs=1e-12)
+    with pytest.raises(ValueError, match="family"):
+        family_mask(X, "alpha1 = 90")

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..config import load_toml
 from ..errors import ConfigError, SpmError
-from ..problem import StudyConfig
+from ..problem import FamilySplitSearch, StudyConfig
 from ..results import toml_text, write_results
 from ..study import (
     StudyInterrupted,
@@ -152,7 +152,8 @@ def _run_with_backend(
     try:
         if not args.quiet:
             print(
-                f"study {config.name}: {config.algorithm.population} x {config.algorithm.generations}, seed "
+                f"study {config.name}: {config.algorithm.population} x {config.algorithm.generations}"
+                f"{_families(state)}, seed "
                 f"{config.seed}, evaluations on {backend.description}; results in {out}",
                 flush=True,
             )
@@ -184,7 +185,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     config = StudyConfig.from_config(cfg, default_name=Path(args.config).stem)
     if "name" not in cfg.get("study", {}):  # keep the resolved name, so that `resume` uses it too
         cfg = {**cfg, "study": {**cfg.get("study", {}), "name": config.name}}
-        config = StudyConfig.from_config(cfg)
+    # and the search's structure, whose defaults have changed between versions
+    cfg = {**cfg, "algorithm": {**cfg.get("algorithm", {}), **_search_keys(config)}}
+    config = StudyConfig.from_config(cfg)
     out = Path(args.out) if args.out else _default_out(config)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise SpmError(
@@ -213,10 +216,47 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return _run_or_resume(state, config, out, args, backend)
 
 
+def _families(state: StudyState) -> str:
+    islands = getattr(state.algorithm, "islands", [])
+    if len(islands) < 2:
+        return ""
+    return (
+        " (alpha1 families "
+        + " + ".join(f"{a.problem.xl[0]:g}-{a.problem.xu[0]:g} deg: {a.pop_size}" for a in islands)
+        + ")"
+    )
+
+
+def _search_keys(config: StudyConfig) -> dict[str, Any]:
+    """The algorithm keys whose defaults have changed between versions, as resolved (kept in config.toml)."""
+    a = config.algorithm
+    return {
+        "split_families": a.split_families,
+        "beta_face_fraction": a.beta_face_fraction,
+        "mirror_prob": a.mirror_prob,
+        "difference_prob": a.difference_prob,
+    }
+
+
+def _one_population_keys(algorithm: Any) -> dict[str, Any]:
+    """The keys of a single-population search (``split_families = false``, or a checkpoint of spm_pin 0.1,
+    whose config may lack them), read from its pickled mutation and sampling, which are what the search really
+    does; ``study resume`` fills in only the keys its config lacks."""
+    mutation = algorithm.mating.mutation
+    return {
+        "split_families": False,
+        "beta_face_fraction": float(getattr(algorithm.initialization.sampling, "fraction", 0.0)),  # 0.1: uniform
+        "mirror_prob": float(mutation.mirror_prob),
+        "difference_prob": float(getattr(mutation, "difference_prob", 0.0)),
+    }
+
+
 def _cmd_resume(args: argparse.Namespace) -> int:
     out = Path(args.dir)
     state = load_checkpoint(out)
     cfg = _apply_parallel_overrides(state.config_raw, args)
+    if not isinstance(state.algorithm, FamilySplitSearch):
+        cfg["algorithm"] = {**_one_population_keys(state.algorithm), **cfg.get("algorithm", {})}
     config = StudyConfig.from_config(cfg, default_name=out.name)
     if state.complete and (out / "summary.json").is_file():
         print(f"study {config.name} in {out} is already complete ({state.generation} generations)")
