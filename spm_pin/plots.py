@@ -106,38 +106,55 @@ def scatter_matrix_plot(
     """Fig. 11: scatter plots above the diagonal, correlation coefficients below, densities on it.
 
     data: (n, k) columns named ``names`` (e.g. mass, MGCI and the five design variables). groups: optional
-    (label, row mask) pairs (the families of designs): the points are coloured by group, and below the
-    diagonal each non-empty group's correlation (of >= 3 points) is written under that of all the points.
+    (label, row mask) pairs (the families of designs). When at least two groups have rows, the points are
+    coloured by group (rows in no group in grey) and below the diagonal each such group's correlation is written
+    under that of all the points; otherwise the plot is as without groups. Correlations need >= 3 points ("n/a"
+    below that, as in :func:`spm_pin.results.fig11_statistics`).
     """
     data = np.asarray(data, dtype=float)
-    k = data.shape[1]
-    colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
-    shown = [(label, np.asarray(m, dtype=bool)) for label, m in (groups or []) if np.any(m)]
+    n, k = data.shape
+    colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
+    shown: list[tuple[str, np.ndarray]] = []
+    for label, mask in groups or []:
+        m = np.asarray(mask, dtype=bool).ravel()
+        if m.shape != (n,):
+            raise ValueError(f"group {label!r}: a mask of {m.size} rows for {n} points")
+        if np.any(m):
+            shown.append((label, m))
+    if len(shown) > 1:
+        rest = ~np.logical_or.reduce([m for _, m in shown])
+        if np.any(rest):
+            shown.append(("other", rest))
     fig, axes = plt.subplots(k, k, figsize=(1.45 * k + 1.0, 1.45 * k + 1.0), squeeze=False)
 
-    def corr_of(rows: np.ndarray, at_least: int) -> np.ndarray:
+    def corr_of(rows: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.corrcoef(rows, rowvar=False) if rows.shape[0] >= at_least else np.full((k, k), np.nan)
+            return np.corrcoef(rows, rowvar=False) if rows.shape[0] >= 3 else np.full((k, k), np.nan)
 
-    corr = corr_of(data, 2)
-    group_corr = [corr_of(data[m], 3) for _, m in shown] if len(shown) > 1 else []
+    def colour(g: int) -> str:
+        return "0.55" if shown[g][0] == "other" else colours[g % len(colours)]
+
+    corr = corr_of(data)
+    group_corr = [corr_of(data[m]) for _, m in shown] if len(shown) > 1 else []
     for i in range(k):
         for j in range(k):
             ax = axes[i, j]
             ax.tick_params(labelsize=6)
             if i < j:
                 if len(shown) > 1:
-                    for (label, m), colour in zip(shown, colours, strict=False):
-                        ax.scatter(data[m, j], data[m, i], s=4, color=colour, label=label)
+                    for g, (label, m) in enumerate(shown):
+                        ax.scatter(data[m, j], data[m, i], s=4, color=colour(g), label=label)
                 else:
                     ax.scatter(data[:, j], data[:, i], s=4, color="tab:blue")
             elif i > j:
                 lines: list[tuple[str, float, str | None]] = [
                     ("all" if group_corr else "", corr[i, j], "k" if group_corr else None)
                 ]
-                lines += [
-                    (name, c[i, j], colour) for (name, _), c, colour in zip(shown, group_corr, colours, strict=False)
-                ]
+                if group_corr:  # one per group shown
+                    lines += [
+                        (name, c[i, j], colour(g))
+                        for g, ((name, _), c) in enumerate(zip(shown, group_corr, strict=True))
+                    ]
                 for n_line, (tag, val, tint) in enumerate(lines):
                     text = "n/a" if not np.isfinite(val) else f"{val:.3f}"
                     ax.text(
@@ -171,7 +188,7 @@ def scatter_matrix_plot(
                 ax.set_xlabel(names[j], fontsize=8)
             if j == 0:
                 ax.set_ylabel(names[i], fontsize=8)
-    if len(shown) > 1:
+    if len(shown) > 1 and k > 1:
         handles, labels = axes[0, k - 1].get_legend_handles_labels()
         fig.legend(handles, labels, loc="upper left", fontsize=8, markerscale=3, frameon=False)
     if title:

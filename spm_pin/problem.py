@@ -353,7 +353,7 @@ class FaceSampling(FloatRandomSampling):
     bound (90 deg for Table 4).
 
     Why: the Pareto designs of the alpha1 < 90 deg family (the paper's) sit at beta = 90 deg (Fig. 11; here
-    89.6-90 deg), the bound, with alpha2 < 90 deg. Uniform sampling almost never puts a design there, and the
+    89.3-90 deg), the bound, mostly with alpha2 < 90 deg. Uniform sampling almost never puts a design there, and the
     designs it finds feasible first in that family have alpha2 > 90 deg, the twins of lighter alpha1 > 90 deg
     designs. On the face beta = 90 deg a random design is three times as often feasible (2.4 % against 0.7 %
     of 3000-4000 samples), and most often in the alpha1 < 90, alpha2 < 90 deg quadrant. The rest of the
@@ -388,7 +388,7 @@ class SpmMutation(PM):
     Mirror: the feasible designs form two families, alpha1 < 90 deg and alpha1 > 90 deg (g1 and the bounds
     are symmetric about 90 deg, and the mass does not depend on alpha1). The second family are the kinematic
     twins (180 - alpha1, 180 - alpha2) of alpha1 < 90, alpha2 > 90 designs, with the shorter, lighter distal
-    arc; the two meet near alpha2 = beta = 90 deg, where alpha1 -> 180 - alpha1 alone keeps the kinematics.
+    arc; on the face beta = 90 deg, alpha1 -> 180 - alpha1 alone keeps the kinematics too (tests/test_evaluate.py).
     A population that settles early in one family rarely crosses to the other by small steps, and the mirror
     rarely rescues it (the mirror images of a trapped population's designs mostly cannot reach the workspace):
     the study searches the families apart instead (:class:`FamilySplitSearch`) and the mirror is off by default.
@@ -473,7 +473,7 @@ class FamilySplitSearch:
     intermediate joints R v_i below the guide's plane for alpha1 < 90 deg and above it for alpha1 > 90 deg.
     Each has its own part of the front (README, "Convergence"), and no small step leads from one family's
     Pareto designs to the other's. One population from the start keeps whichever family its first feasible
-    designs came from: 3 runs in 10 settled in alpha1 > 90 deg and ended 6-9 % short of the reference
+    designs came from: 3 runs in 10 settled in alpha1 > 90 deg and ended 7-9 % short of the reference
     hypervolume. Here each family is searched by its own NSGA-II (the study's operators, half the population
     each, the odd one to alpha1 < 90 deg, alpha1 bounded by its half of the range) and the study's front is
     their non-dominated union. Every generation evaluates at most ``population`` designs, as one batch (fewer

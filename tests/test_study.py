@@ -108,7 +108,7 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
             assert not np.any(np.all(f <= F, axis=1) & np.any(f < F, axis=1))
         by_family = summary["fig11"]["by_family"]
         low = sum(float(r["alpha1_deg"]) <= 90.0 for r in pareto)
-        assert (by_family["alpha1 < 90"]["n_designs"], by_family["alpha1 > 90"]["n_designs"]) == (low, len(F) - low)
+        assert (by_family["alpha1 <= 90"]["n_designs"], by_family["alpha1 > 90"]["n_designs"]) == (low, len(F) - low)
         for sel in summary["selected"]:
             folder = out / "designs" / sel["id"]
             assert _png_size(folder / "torques.png")[0] > 300
@@ -141,6 +141,12 @@ def test_resume_after_interruption_is_bitwise_identical(tmp_path: Path, capsys: 
     assert a["hypervolume"] == b["hypervolume"] and a["evaluations"] == b["evaluations"] == 40
 
 
+def _sigint_as_in_a_terminal() -> None:
+    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a job started in the
+    background by a non-interactive shell inherits SIGINT ignored, and Python then keeps ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_writes_a_resumable_checkpoint(tmp_path: Path) -> None:
     cfg = _write(tmp_path, TINY.replace("generations = 3", "generations = 400") + NO_PICTURES)
     out = tmp_path / "sigint"
@@ -149,6 +155,7 @@ def test_ctrl_c_writes_a_resumable_checkpoint(tmp_path: Path) -> None:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_sigint_as_in_a_terminal,
     )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -734,9 +741,36 @@ def test_fig11_by_family_separates_trends_that_the_whole_front_mixes() -> None:
     whole = fig11_statistics(X, F)["paper_checks"]["mass_alpha1"]["value"]
     by = fig11_by_family(X, F)
     assert whole > 0.5
-    assert (by["alpha1 < 90"]["n_designs"], by["alpha1 > 90"]["n_designs"]) == (4, 3)
+    assert (by["alpha1 <= 90"]["n_designs"], by["alpha1 > 90"]["n_designs"]) == (4, 3)
     for label in FAMILIES:
         assert by[label]["paper_checks"]["mass_alpha1"]["value"] == pytest.approx(-1.0, abs=1e-12)
         assert by[label]["paper_checks"]["mass_mgci"]["value"] == pytest.approx(-1.0, abs=1e-12)
     with pytest.raises(ValueError, match="family"):
         family_mask(X, "alpha1 = 90")
+
+
+def test_scatter_matrix_colours_the_families_and_checks_its_masks(tmp_path: Path) -> None:
+    """Two non-empty groups: their colours appear (tab:blue and tab:orange points); one group only: the plain
+    plot (no orange); a mask of the wrong length is an error, not a silently shifted plot."""
+    import matplotlib.image as mpimg
+
+    from spm_pin import plots
+
+    rng = np.random.default_rng(3)
+    data = rng.random((12, 3))
+    low = np.arange(12) < 6
+
+    def orange_pixels(path: Path) -> int:
+        img = mpimg.imread(path)[..., :3]
+        return int(
+            np.sum((np.abs(img[..., 0] - 1.0) < 0.05) & (np.abs(img[..., 1] - 0.498) < 0.05) & (img[..., 2] < 0.15))
+        )
+
+    both = plots.scatter_matrix_plot(tmp_path / "both.png", data, ["a", "b", "c"], groups=[("x", low), ("y", ~low)])
+    one = plots.scatter_matrix_plot(
+        tmp_path / "one.png", data, ["a", "b", "c"], groups=[("x", low | ~low), ("y", ~(low | ~low))]
+    )
+    assert _png_size(both)[0] > 200 and orange_pixels(both) > 20 and orange_pixels(one) == 0
+    with pytest.raises(ValueError, match="mask of 11 rows for 12 points"):
+        plots.scatter_matrix_plot(tmp_path / "bad.png", data, ["a", "b", "c"], groups=[("x", low[:11])])
+    assert not (tmp_path / "bad.png").exists()

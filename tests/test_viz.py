@@ -265,6 +265,12 @@ def _children(pid: int) -> list[psutil.Process]:
         return []
 
 
+def _sigint_as_in_a_terminal() -> None:
+    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a job started in the
+    background by a non-interactive shell inherits SIGINT ignored, and Python then keeps ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 130)])
 def test_view_ends_its_meshcat_server(tmp_path, sig, code):
     cfg = tmp_path / "id1.toml"
@@ -275,6 +281,7 @@ def test_view_ends_its_meshcat_server(tmp_path, sig, code):
         stderr=subprocess.PIPE,
         text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        preexec_fn=_sigint_as_in_a_terminal,
     )
     try:
         line = proc.stdout.readline()
