@@ -243,6 +243,9 @@ def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
 FAMILIES = ("alpha1 <= 90", "alpha1 > 90")
 
 
+_SHORT = {"alpha1 <= 90": "\u03b11 \u2264 90\u00b0", "alpha1 > 90": "\u03b11 > 90\u00b0"}  # in the pictures
+
+
 def family_mask(X: np.ndarray, family: str) -> np.ndarray:
     """Rows of X (n, 5) [deg, m] in ``family`` (one of FAMILIES; a design at alpha1 = 90 deg, where the families
     meet, counts as the first whichever search proposed it; a NaN alpha1 is in neither)."""
@@ -391,7 +394,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
             np.column_stack([F, X]),
             ["m_spm [kg]", "MGCI", "alpha1 [deg]", "alpha2 [deg]", "beta [deg]", "a [m]", "R [m]"],
             title=f"{config.name}: Pareto set (Fig. 11)",
-            groups=[(label, family_mask(X, label)) for label in FAMILIES] if bool(np.any(feas)) else None,
+            groups=[(_SHORT[label], family_mask(X, label)) for label in FAMILIES] if bool(np.any(feas)) else None,
         )
         plots.convergence_plot(out / "convergence.png", state.hv, config.hv_reference)
 
