@@ -164,15 +164,10 @@ class AlgorithmSettings:
                 "set split_families = false to use the mirror",
             )
         population = get_int(table, "population", where, 40)
-        if not (8 if split else 4) <= population <= 100_000:
-            hint = (
-                " with split_families = true (4 per family; set split_families = false for a population down to 4)"
-                if split
-                else ""
-            )
-            raise ConfigError(
-                f"{where}.population", f"must lie in [{8 if split else 4}, 100000]{hint}, got {population}"
-            )
+        lowest = 8 if split else 4  # 4 per family
+        if not lowest <= population <= 100_000:
+            hint = " with split_families = true (4 per family; false allows 4)" if split else ""
+            raise ConfigError(f"{where}.population", f"must lie in [{lowest}, 100000]{hint}, got {population}")
         return cls(
             population=population,
             generations=get_int(table, "generations", where, 200, lo=1, hi=1_000_000),

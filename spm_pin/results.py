@@ -260,7 +260,8 @@ def fig11_by_family(X: np.ndarray, F: np.ndarray) -> dict[str, dict[str, Any]]:
     over a front of both, alpha1's correlations mix two opposite trends)."""
     X = np.asarray(X, dtype=float).reshape(-1, 5)
     F = np.asarray(F, dtype=float).reshape(-1, 2)
-    return {label: fig11_statistics(X[m], F[m]) for label in FAMILIES for m in [family_mask(X, label)]}
+    masks = {label: family_mask(X, label) for label in FAMILIES}
+    return {label: fig11_statistics(X[m], F[m]) for label, m in masks.items()}
 
 
 # --------------------------------------------------------------------------------------------- writing

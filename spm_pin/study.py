@@ -1,10 +1,9 @@
 """A design study: NSGA-II over Eq. 31 with checkpoints, resume and parallel or distributed evaluation.
 
 The search (:func:`spm_pin.problem.make_search`: one pymoo NSGA-II per family of designs, or one in all
-with ``split_families = false``) uses pymoo's
-ask/tell interface. After every generation the whole state (the pickled search, whose NSGA-IIs hold their
-``numpy.random.Generator``, the history of evaluated individuals and the
-hypervolume trace) is written atomically to ``checkpoint.pkl``; a checkpoint is also written right after
+with ``split_families = false``) uses pymoo's ask/tell interface. After every generation the whole state
+(the pickled search, whose NSGA-IIs hold their ``numpy.random.Generator``, the history of evaluated
+individuals and the hypervolume trace) is written atomically to ``checkpoint.pkl``; a checkpoint is also written right after
 set-up (generation 0). A run interrupted at any point (Ctrl-C, or the hidden ``--stop-after K``) resumes
 from its last checkpoint and ends with exactly the result of an uninterrupted run with the same seed:
 the evaluation is deterministic and the evaluated values are put back in population order, whatever the
