@@ -32,10 +32,9 @@ from pathlib import Path
 import numpy as np
 
 from spm_pin.atomic import atomic_write_text
+from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.evaluate import VARIABLE_NAMES
-from spm_pin.problem import ParallelSettings, StudyConfig
-from spm_pin.results import non_dominated
-from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
+from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, non_dominated, run_generations
 
 ROOT = Path(__file__).resolve().parent.parent
 

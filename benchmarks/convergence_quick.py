@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from spm_pin.atomic import atomic_write_text
+from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.evaluate import Evaluator
-from spm_pin.problem import ParallelSettings, StudyConfig
 from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 from spm_pin import kinematics as K
-from spm_pin.config import design_from_config, load_toml
+from spm_pin.config import design_from_config, load_toml, simulation_settings
 from spm_pin.design import Design
 from spm_pin.dynamics import (
     SimulationSettings,
@@ -39,7 +39,7 @@ def _id1() -> Design:
 
 def _table1_study() -> tuple[Design, SimulationSettings]:
     cfg = load_toml(STUDY)
-    return design_from_config(cfg), SimulationSettings.from_table(cfg["simulation"])
+    return design_from_config(cfg), simulation_settings(cfg["simulation"])
 
 
 # ------------------------------------------------------------------ trajectories
@@ -360,10 +360,10 @@ def test_simulation_settings_parsing() -> None:
         ({"dt": -0.1}, "simulation.dt"),
     ):
         with pytest.raises(ConfigError) as exc:
-            SimulationSettings.from_table({**base, **bad})
+            simulation_settings({**base, **bad})
         assert exc.value.field == key
     with pytest.raises(ConfigError):
-        SimulationSettings.from_table({"orientation0": [0.0, 30.0]})
+        simulation_settings({"orientation0": [0.0, 30.0]})
 
 
 def test_validation_serial_singularity_of_leg2() -> None:

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from spm_pin import cli
+from spm_pin.config import evaluation_settings
 from spm_pin.design import Design
+from spm_pin.dynamics import trajectory_orientations
 from spm_pin.errors import ConfigError
 from spm_pin.evaluate import (
     CONSTRAINT_NAMES,
@@ -20,12 +22,11 @@ from spm_pin.evaluate import (
     EvaluationSettings,
     Evaluator,
     WorkspaceSettings,
-    closure_miss,
     paper_reference,
-    trajectory_orientations,
 )
 from spm_pin.kinematics import (
     ETA,
+    closure_miss,
     inverse_condition,
     inverse_kinematics,
     kinematic_jacobian,
@@ -238,16 +239,16 @@ def test_inactive_constraints_are_not_counted() -> None:
 
 def test_settings_parsing_rejects_bad_values() -> None:
     with pytest.raises(ConfigError, match="workspace.n_psi"):
-        EvaluationSettings.from_config({"workspace": {"n_psi": 3}})
+        evaluation_settings({"workspace": {"n_psi": 3}})
     with pytest.raises(ConfigError, match="workspace.gci_measure"):
-        EvaluationSettings.from_config({"workspace": {"gci_measure": "median"}})
+        evaluation_settings({"workspace": {"gci_measure": "median"}})
     with pytest.raises(ConfigError, match="constraints.active"):
-        EvaluationSettings.from_config({"constraints": {"active": ["g8"]}})
+        evaluation_settings({"constraints": {"active": ["g8"]}})
     with pytest.raises(ConfigError, match="constraints.T_max"):
-        EvaluationSettings.from_config({"constraints": {"T_max": -1.0}})
+        evaluation_settings({"constraints": {"T_max": -1.0}})
     with pytest.raises(ConfigError, match="stiffness.moment_set"):
-        EvaluationSettings.from_config({"stiffness": {"moment_set": "ball"}})
-    s = EvaluationSettings.from_config({"workspace": {"tilt_max_deg": 40.0}, "constraints": {"gap_min_deg": 5}})
+        evaluation_settings({"stiffness": {"moment_set": "ball"}})
+    s = evaluation_settings({"workspace": {"tilt_max_deg": 40.0}, "constraints": {"gap_min_deg": 5}})
     assert s.workspace.tilt_max == pytest.approx(math.radians(40))
     assert s.constraints.gap_min == pytest.approx(math.radians(5))
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+import references
 
 from spm_pin import kinematics as K
 from spm_pin.design import Design
@@ -189,7 +190,7 @@ def test_velocity_matches_leg_joint_rates_and_satisfies_constraints() -> None:
     v_ax, w_ax = K.v_axes(d, th), K.w_axes(d, Q)
     theta_dot = np.einsum("nij,nj->ni", K.kinematic_jacobian(v_ax, w_ax), omega)
     vq = spm.velocity(Q, th, omega, theta_dot)
-    np.testing.assert_allclose(vq[:, spm.idx_v], K.leg_joint_rates(v_ax, w_ax, omega), atol=1e-11)
+    np.testing.assert_allclose(vq[:, spm.idx_v], references.leg_joint_rates(v_ax, w_ax, omega), atol=1e-11)
     q = spm.configuration(Q, th)
     for k in range(10):
         Jc = spm.constraint_jacobian(q[k])

@@ -14,18 +14,19 @@ import math
 import numpy as np
 import pytest
 
+from spm_pin.config import stiffness_settings
 from spm_pin.design import Design, Material
 from spm_pin.errors import ConfigError, UnreachableError
 from spm_pin.kinematics import U_AXES, inverse_kinematics, orientation_matrix, workspace_grid
 from spm_pin.stiffness import (
     StiffnessSettings,
-    _solve_spd,
     arc_compliance,
     arc_stiffness,
     cartesian_compliance,
     cartesian_stiffness,
     leg_stiffness,
     link_compliances,
+    solve_spd,
     strength_constraints,
     worst_deflections,
 )
@@ -424,7 +425,7 @@ def test_singular_stiffness_gives_finite_large_compliance() -> None:
     K = np.zeros((2, 6, 6))
     K[:, :4, :4] = np.eye(4)
     K[1] = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
-    X = _solve_spd(K, np.broadcast_to(np.eye(6), K.shape).copy())
+    X = solve_spd(K, np.broadcast_to(np.eye(6), K.shape).copy())
     assert np.all(np.isfinite(X)) and X[0, 5, 5] > 1e12
     np.testing.assert_allclose(X[1], np.diag(1.0 / np.arange(1.0, 7.0)), rtol=1e-12)
 
@@ -537,29 +538,29 @@ def test_bad_inputs() -> None:
     with pytest.raises(ConfigError, match="stiffness.E"):
         Material(E=-1.0)
     with pytest.raises(ConfigError, match="stiffness.E"):
-        StiffnessSettings.from_table({"E": -210e9})
+        stiffness_settings({"E": -210e9})
     with pytest.raises(ConfigError, match="stiffness.E"):
         arc_compliance(0.15, 1.0, 0.01, 0.0, G)
     with pytest.raises(ConfigError, match="moment_set"):
-        StiffnessSettings.from_table({"moment_set": "foo"})
+        stiffness_settings({"moment_set": "foo"})
     with pytest.raises(ConfigError, match="moment_set"):
         StiffnessSettings(moment_set="foo")
     with pytest.raises(ConfigError, match="stiffness.bogus: unknown key"):
-        StiffnessSettings.from_table({"bogus": 1})
+        stiffness_settings({"bogus": 1})
     with pytest.raises(ConfigError, match="moment_box"):
-        StiffnessSettings.from_table({"moment_box": [1.0, 2.0]})
+        stiffness_settings({"moment_box": [1.0, 2.0]})
     with pytest.raises(ConfigError, match="moment_box"):
-        StiffnessSettings.from_table({"moment_box": [1.0, -2.0, 3.0]})
+        stiffness_settings({"moment_box": [1.0, -2.0, 3.0]})
     with pytest.raises(ConfigError, match="max_translation"):
-        StiffnessSettings.from_table({"max_translation": 0.0})
+        stiffness_settings({"max_translation": 0.0})
     with pytest.raises(ConfigError, match="actuator_stiffness"):
-        StiffnessSettings.from_table({"actuator_stiffness": "stiff"})
+        stiffness_settings({"actuator_stiffness": "stiff"})
     with pytest.raises(ConfigError, match="actuator_stiffness"):
         StiffnessSettings(actuator_stiffness=-1.0)
 
 
 def test_settings_from_table() -> None:
-    s = StiffnessSettings.from_table(
+    s = stiffness_settings(
         {
             "E": 200e9,
             "G": 80e9,
@@ -571,7 +572,7 @@ def test_settings_from_table() -> None:
         }
     )
     assert s == StiffnessSettings(math.inf, (1.0, 2.0, 3.0), "axes", 2e-3, 0.01)
-    assert StiffnessSettings.from_table({}) == StiffnessSettings()
+    assert stiffness_settings({}) == StiffnessSettings()
     with pytest.raises(AttributeError):
         s.moment_set = "box"  # type: ignore[misc]
 

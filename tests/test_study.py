@@ -19,9 +19,10 @@ import numpy as np
 import pytest
 
 from spm_pin import cli
+from spm_pin.config import StudyConfig
 from spm_pin.errors import ConfigError
-from spm_pin.problem import StudyConfig
-from spm_pin.results import non_dominated, select_designs, toml_text
+from spm_pin.report import toml_text
+from spm_pin.study import non_dominated, select_designs
 
 TINY = """
 [study]
@@ -334,7 +335,8 @@ def test_mirror_mutation_reflects_alpha1_within_the_bounds() -> None:
     from pymoo.core.population import Population
     from pymoo.operators.mutation.pm import PM
 
-    from spm_pin.problem import Bounds, SpmMutation, SpmProblem
+    from spm_pin.config import Bounds
+    from spm_pin.study import SpmMutation, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 7)
     X = np.tile([60.0, 90.0, 80.0, 0.01, 0.2], (200, 1))
@@ -365,7 +367,8 @@ def test_difference_step_moves_offspring_along_a_difference_of_two_population_me
     from pymoo.core.population import Population
     from pymoo.operators.mutation.pm import PM
 
-    from spm_pin.problem import Bounds, SpmMutation, SpmProblem
+    from spm_pin.config import Bounds
+    from spm_pin.study import SpmMutation, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 7)
     rng = np.random.default_rng(0)
@@ -410,7 +413,8 @@ def test_study_algorithm_passes_the_population_to_the_difference_step() -> None:
     """make_algorithm wires difference_prob/scale into the mutation, and in a real ask/tell loop pymoo hands the
     algorithm (its population) to it: with difference_prob = 1 a missing algorithm would raise, and the
     offspring of generation 2 must differ from those of the same seed without difference steps."""
-    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_algorithm
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import SpmProblem, make_algorithm
 
     def second_generation(difference_prob: float) -> np.ndarray:
         settings = AlgorithmSettings(population=10, generations=5, difference_prob=difference_prob)
@@ -442,7 +446,8 @@ def test_mutation_of_a_0_1_0_checkpoint_resumes_with_its_behaviour() -> None:
     0.1.0 did (polynomial mutation and the mirror, no difference steps)."""
     from pymoo.core.population import Population
 
-    from spm_pin.problem import Bounds, MirrorPM, SpmMutation, SpmProblem
+    from spm_pin.config import Bounds
+    from spm_pin.study import MirrorPM, SpmMutation, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 7)
     new = SpmMutation(mirror_prob=0.1, prob=1.0, eta=20.0)
@@ -479,7 +484,8 @@ def test_family_split_search_keeps_each_family_in_its_half_and_fronts_their_unio
     """Two NSGA-IIs of population / 2: the first proposes only alpha1 <= 90 deg, the second only >= 90 deg, in
     every generation; opt is the non-dominated feasible subset of the union (checked by brute force); the search
     is deterministic and survives a pickle round trip (the checkpoint) mid-run."""
-    from spm_pin.problem import AlgorithmSettings, Bounds, FamilySplitSearch, SpmProblem, make_search
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import FamilySplitSearch, SpmProblem, make_search
 
     def values(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # two competing objectives, minimal on different sides of alpha1 = 90, and one constraint: beta <= 85
@@ -529,7 +535,8 @@ def test_family_split_search_keeps_each_family_in_its_half_and_fronts_their_unio
 
 
 def test_family_split_with_alpha1_bounds_on_one_side_is_one_population() -> None:
-    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import SpmProblem, make_search
 
     search = make_search(AlgorithmSettings(population=10, generations=2))
     search.setup(SpmProblem(Bounds.from_table({"alpha1": [45.0, 80.0]}), 1), seed=1, termination=("n_gen", 2))
@@ -541,7 +548,8 @@ def test_family_split_with_alpha1_bounds_on_one_side_is_one_population() -> None
 
 
 def test_face_sampling_puts_its_share_on_the_beta_bound() -> None:
-    from spm_pin.problem import Bounds, FaceSampling, SpmProblem
+    from spm_pin.config import Bounds
+    from spm_pin.study import FaceSampling, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 1)
     X = FaceSampling(0.5).do(problem, 40, random_state=np.random.default_rng(2)).get("X")
@@ -555,7 +563,7 @@ def test_face_sampling_puts_its_share_on_the_beta_bound() -> None:
 
 def test_split_families_false_gives_one_population_with_the_mirror(tmp_path: Path) -> None:
     """The 0.1 search (one NSGA-II, the alpha1 mirror) is still available, and accepts a population of 6."""
-    from spm_pin.problem import AlgorithmSettings
+    from spm_pin.config import AlgorithmSettings
 
     settings = AlgorithmSettings.from_table({"split_families": False, "mirror_prob": 0.1, "population": 6})
     assert (settings.split_families, settings.mirror_prob, settings.population) == (False, 0.1, 6)
@@ -577,8 +585,7 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(tmp_path: Path) -> 
     config without split_families, mirror_prob or difference_prob (whose defaults have changed since): resume
     must read it as the search it is (from its pickled mutation), not fail on today's defaults or misreport
     them, and end as an uninterrupted run of the same search does."""
-    from spm_pin.problem import MirrorPM
-    from spm_pin.study import load_checkpoint, write_checkpoint
+    from spm_pin.study import MirrorPM, load_checkpoint, write_checkpoint
 
     text = TINY.replace(
         "population = 8\n",
@@ -613,7 +620,8 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(tmp_path: Path) -> 
 def test_family_split_with_alpha1_bounds_ending_at_90_is_one_population(
     alpha1: tuple[float, float], expected: list[tuple[float, float, int]]
 ) -> None:
-    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import SpmProblem, make_search
 
     search = make_search(AlgorithmSettings(population=10, generations=2))
     search.setup(SpmProblem(Bounds.from_table({"alpha1": list(alpha1)}), 1), seed=1, termination=("n_gen", 2))
@@ -621,7 +629,8 @@ def test_family_split_with_alpha1_bounds_ending_at_90_is_one_population(
 
 
 def test_family_split_islands_get_different_seeds_and_reject_what_they_cannot_run() -> None:
-    from spm_pin.problem import AlgorithmSettings, Bounds, FamilySplitSearch, SpmProblem
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import FamilySplitSearch, SpmProblem
 
     problem = SpmProblem(Bounds.from_table({}), 1)
     search = FamilySplitSearch(AlgorithmSettings(population=8, generations=2)).setup(
@@ -644,7 +653,8 @@ def test_family_split_islands_get_different_seeds_and_reject_what_they_cannot_ru
 def test_family_split_front_when_one_family_or_both_have_no_feasible_design() -> None:
     """opt is the other family's feasible front if one family has none, and the least infeasible design(s) of
     the union if neither has any (pymoo's rule for one population)."""
-    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import SpmProblem, make_search
 
     def run(feasible: Any) -> Any:
         search = make_search(AlgorithmSettings(population=8, generations=3))
@@ -669,7 +679,8 @@ def test_family_split_front_when_one_family_or_both_have_no_feasible_design() ->
 def test_family_split_goes_on_when_one_family_can_no_longer_propose() -> None:
     """pymoo ends an NSGA-II whose mating yields no new distinct design (ask() -> None): the other family's
     search goes on, alone, and ask() is None once both have ended; the study then stops cleanly."""
-    from spm_pin.problem import AlgorithmSettings, Bounds, SpmProblem, make_search
+    from spm_pin.config import AlgorithmSettings, Bounds
+    from spm_pin.study import SpmProblem, make_search
 
     search = make_search(AlgorithmSettings(population=8, generations=6))
     search.setup(SpmProblem(Bounds.from_table({}), 1), seed=2, termination=("n_gen", 6))
@@ -706,13 +717,13 @@ def test_study_ends_cleanly_when_the_search_can_no_longer_propose(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     from spm_pin import study
-    from spm_pin.problem import ParallelSettings
+    from spm_pin.config import ParallelSettings
 
     config = StudyConfig.from_config(tomllib.loads(TINY), default_name="tiny")
     backend = study.make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
     state = study.new_state(config)
     written: list[tuple[int, bool]] = []
-    monkeypatch.setattr(study, "write_checkpoint", lambda out, st: written.append((st.generation, st.complete)))
+    monkeypatch.setattr(study.loop, "write_checkpoint", lambda out, st: written.append((st.generation, st.complete)))
     state.algorithm.ask = lambda: None
     study.run_generations(state, config, backend, tmp_path)
     assert state.generation == 0 and state.complete and written == [(0, True)]
@@ -731,7 +742,7 @@ def test_study_of_one_generation(tmp_path: Path) -> None:
 def test_fig11_by_family_separates_trends_that_the_whole_front_mixes() -> None:
     """Mass falling with alpha1 in each family (exactly linear: correlation -1 in each), the heavier family at the
     larger alpha1, so that over both the correlation is positive; a design at alpha1 = 90 counts as the first."""
-    from spm_pin.results import FAMILIES, family_mask, fig11_by_family, fig11_statistics
+    from spm_pin.study import FAMILIES, family_mask, fig11_by_family, fig11_statistics
 
     alpha1 = np.array([50.0, 55.0, 60.0, 90.0, 120.0, 125.0, 130.0])
     X = np.column_stack([alpha1, 80.0 + 0.1 * alpha1, np.full(7, 89.0), np.full(7, 0.013), 0.14 + 1e-4 * alpha1])

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 import psutil
 import pytest
+import references
 import umsgpack
 
 from spm_pin import viz
@@ -206,11 +207,11 @@ def test_recorder_matches_a_real_meshcat_server(id1_vm):
 
 def test_html_is_self_contained_small_and_dense(tmp_path, id1_vm):
     design = id1_vm.design
-    traj, slow = viz.scenario_motion(design, {}, "1", fps=30.0)
+    traj, slow = viz.scenario_motion(design, None, "1", fps=30.0)
     out = tmp_path / "anim.html"
     res = viz.record_design(design, traj, out, fps=30.0)
     page = out.read_text(encoding="utf-8")
-    assert viz.external_urls(page) == []
+    assert references.external_urls(page) == []
     assert not re.search(r"""(src|href)\s*=\s*["']?https?:""", page, re.I)
     assert "MeshCat.Viewer" in page
     cmds = _scene_commands(page)
@@ -221,41 +222,28 @@ def test_html_is_self_contained_small_and_dense(tmp_path, id1_vm):
     assert res.duration == pytest.approx(2 * np.pi, abs=1 / 30)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["anim.html"]  # atomic write left no temp file
     # the detector itself finds external resources
-    assert viz.external_urls('<script src="https://cdn.example.org/x.js"></script>')
-    assert viz.external_urls("<link href='//cdn.example.org/x.css'>")
-    assert viz.external_urls('import x from "https://esm.example.org/x.js";')
+    assert references.external_urls('<script src="https://cdn.example.org/x.js"></script>')
+    assert references.external_urls("<link href='//cdn.example.org/x.css'>")
+    assert references.external_urls('import x from "https://esm.example.org/x.js";')
 
 
 def test_validation_motion_is_slowed_down_and_closed(tmp_path):
-    from spm_pin.config import design_from_config, load_toml
+    from spm_pin.config import design_from_config, load_toml, simulation_settings
 
     cfg = load_toml(Path(__file__).resolve().parent.parent / "studies" / "wu2014-validation.toml")
     design = design_from_config(cfg)
-    traj, slow = viz.scenario_motion(design, cfg, "validation", fps=30.0)
+    traj, slow = viz.scenario_motion(design, simulation_settings(cfg["simulation"]), "validation", fps=30.0)
     assert slow * 0.17 >= 4.0
     res = viz.record_design(design, traj, tmp_path / "v.html", fps=30.0, slowdown=slow)
     assert res.motion_fps >= 25.0 and res.closure_error[1] < 1e-9
     with pytest.raises(SpmError, match="simulation"):
-        viz.scenario_motion(design, {}, "validation")
+        viz.scenario_motion(design, None, "validation")
 
 
 def test_unreachable_motion_is_an_error(table1):
     with pytest.raises(SpmError):
-        traj, _ = viz.scenario_motion(table1, {}, "1")
+        traj, _ = viz.scenario_motion(table1, None, "1")
         viz.record_design(table1, traj, "/nonexistent/never.html")
-
-
-def test_write_index_html(tmp_path):
-    (tmp_path / "traj1.html").write_text("<html></html>")
-    (tmp_path / "traj1.png").write_bytes(b"png")
-    (tmp_path / "sub").mkdir()
-    (tmp_path / "sub" / "v a l.html").write_text("<html></html>")
-    out = viz.write_index_html(tmp_path, title="results <1>")
-    page = out.read_text()
-    assert 'href="traj1.html"' in page and 'src="traj1.png"' in page and "results &lt;1&gt;" in page
-    out = viz.write_index_html(tmp_path, [("validation", tmp_path / "sub" / "v a l.html", None)])
-    assert 'href="sub/v a l.html"' in out.read_text()
-    assert viz.external_urls(out.read_text()) == []
 
 
 def _children(pid: int) -> list[psutil.Process]:

@@ -6,8 +6,9 @@ import argparse
 from typing import Any
 
 from ..atomic import atomic_write, atomic_write_text
-from ..config import design_from_table, load_toml
+from ..config import design_from_table, load_toml, simulation_settings
 from ..design import Design
+from ..dynamics import SimulationSettings
 from ..errors import ConfigError
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "atomic_write_text",
     "atomic_write",
     "finite_float",
+    "simulation_of",
 ]
 
 
@@ -79,3 +81,8 @@ def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]
     cfg = dict(cfg)
     cfg["design"] = table
     return design_from_table(table, cfg.get("mass"), cfg.get("stiffness")), cfg
+
+
+def simulation_of(cfg: dict[str, Any]) -> SimulationSettings | None:
+    """The config's [simulation] settings, or None when it has no such section."""
+    return simulation_settings(cfg["simulation"]) if "simulation" in cfg else None

@@ -8,9 +8,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from ..config import check_keys, get_float, get_str
+from ..config import check_keys, evaluation_settings, get_float, get_str
 from ..errors import ConfigError
-from ..evaluate import Evaluation, EvaluationSettings, Evaluator, paper_reference
+from ..evaluate import Evaluation, Evaluator, paper_reference
 from ._common import add_design_arguments, design_and_config
 
 NAME = "evaluate"
@@ -143,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     if args.moment_set:
         cfg = dict(cfg)
         cfg["stiffness"] = {**cfg.get("stiffness", {}), "moment_set": args.moment_set}
-    settings = EvaluationSettings.from_config(cfg)
+    settings = evaluation_settings(cfg)
     paper = _paper_values(cfg, design, args.paper, overridden)
     ev = Evaluator(settings, design).evaluate(design)
     if args.json:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_design_arguments, design_and_config, finite_float, positive_float
+from ._common import add_design_arguments, design_and_config, finite_float, positive_float, simulation_of
 
 NAME = "record"
 HELP = "record a self-contained HTML animation of a design along a trajectory (optionally PNGs)"
@@ -63,7 +63,9 @@ def run(args: argparse.Namespace) -> int:
     if not (16 <= w <= 8192 and 16 <= h <= 8192):
         raise ConfigError("--size", f"W and H must lie in [16, 8192] px, got {w} {h}")
     design, cfg = design_and_config(args)
-    trajectory, slowdown = scenario_motion(design, cfg, args.trajectory, fps=args.fps, slowdown=args.slowdown)
+    trajectory, slowdown = scenario_motion(
+        design, simulation_of(cfg), args.trajectory, fps=args.fps, slowdown=args.slowdown
+    )
     span = float(trajectory.t[-1] - trajectory.t[0])
     if args.duration is not None and args.duration > span + 1e-9:
         raise ConfigError(

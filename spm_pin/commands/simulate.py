@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import simulation_settings
 from ..design import Design
 from ..dynamics import (
     ReplayResult,
-    SimulationSettings,
     TorqueResult,
     Trajectory,
     ValidationResult,
@@ -42,6 +42,8 @@ from ..dynamics import (
     replay_forward,
     validation_motion,
 )
+from ..errors import ConfigError
+from ..kinematics import jacobians, normalized_det_a, v_axes, w_axes
 from ._common import add_design_arguments, design_and_config, finite_float
 
 NAME = "simulate"
@@ -136,16 +138,13 @@ def summary(result: ValidationResult, design: Design) -> dict:
 
 def _eq30_result(design: Design, which: int, samples: int, moment: tuple[float, ...]) -> ValidationResult:
     """An Eq. 30 trajectory with its inverse dynamics, in the shape of a validation result."""
-    from ..errors import ConfigError
-    from ..kinematics import jacobians, v_axes, w_axes
-
     if samples < 2:
         raise ConfigError("--samples", f"must be >= 2, got {samples}")
     traj: Trajectory = eq30_trajectory(design, which, samples)
     torques: TorqueResult = inverse_dynamics(cached_model(design), traj, moment)
     v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
-    A, b = jacobians(v, w)
-    det_a = np.linalg.det(A / np.linalg.norm(A, axis=-1, keepdims=True))
+    _, b = jacobians(v, w)
+    det_a = normalized_det_a(v, w)
     return ValidationResult(traj, torques, [], None, b, det_a)
 
 
@@ -154,10 +153,8 @@ def run(args: argparse.Namespace) -> int:
     design, cfg = design_and_config(args)
     if args.trajectory == "validation":
         if "simulation" not in cfg:
-            from ..errors import ConfigError
-
             raise ConfigError("simulation", "the validation motion needs a [simulation] section (or --trajectory 1|2)")
-        settings = SimulationSettings.from_table(cfg["simulation"])
+        settings = simulation_settings(cfg["simulation"])
         if args.moment is not None:
             from dataclasses import replace
 

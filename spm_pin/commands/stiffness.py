@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..stiffness import StiffnessSettings, cartesian_compliance, cartesian_stiffness, worst_deflections
+from ..config import section, stiffness_settings, workspace_settings
+from ..stiffness import cartesian_compliance, cartesian_stiffness, worst_deflections
 from ._common import add_design_arguments, add_orientation_argument, design_and_config
 
 NAME = "stiffness"
@@ -25,14 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def grid_from_config(cfg: Mapping[str, Any]) -> np.ndarray:
-    """The workspace grid (n, 3) [rad] of a config's [workspace] table, parsed by its owner
-    (:class:`spm_pin.evaluate.WorkspaceSettings`: default 12 x 10 x 12, tilt <= 45 deg)."""
-    from ..evaluate import WorkspaceSettings
-
-    ws = cfg.get("workspace", {})
-    if not isinstance(ws, Mapping):
-        raise ConfigError("workspace", "must be a table")
-    return WorkspaceSettings.from_table(ws).grid()
+    """The workspace grid (n, 3) [rad] of a config's [workspace] table (default 12 x 10 x 12, tilt <= 45 deg)."""
+    return workspace_settings(section(cfg, "workspace")).grid()
 
 
 def _matrix_text(M: np.ndarray) -> str:
@@ -42,7 +36,7 @@ def _matrix_text(M: np.ndarray) -> str:
 def run(args: argparse.Namespace) -> int:
     """Compute and print; errors are raised as :class:`spm_pin.errors.SpmError` subclasses."""
     design, cfg = design_and_config(args)
-    settings = StiffnessSettings.from_table(cfg.get("stiffness", {}))
+    settings = stiffness_settings(section(cfg, "stiffness"))
     grid = grid_from_config(cfg)
     ori_deg = [float(x) for x in args.orientation]
     ori = np.radians(ori_deg)

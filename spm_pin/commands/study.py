@@ -20,14 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from ..config import load_toml
+from ..config import StudyConfig, load_toml
 from ..errors import ConfigError, SpmError
-from ..problem import FamilySplitSearch, StudyConfig
-from ..results import toml_text, write_results
+from ..report import toml_text, write_results
 from ..study import (
+    FamilySplitSearch,
     StudyInterrupted,
     StudyState,
-    _front_objectives,
+    front_objectives,
     load_checkpoint,
     make_backend,
     new_state,
@@ -111,7 +111,7 @@ def _progress(config: StudyConfig, quiet: bool) -> Any:
     total = config.algorithm.generations
 
     def report(state: StudyState, wall: float) -> None:
-        front = _front_objectives(state.algorithm)
+        front = front_objectives(state.algorithm)
         best = (
             f"best mass {front[:, 0].min():7.3f} kg  best MGCI {front[:, 1].min():.4f}"
             if len(front)

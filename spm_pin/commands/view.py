@@ -14,7 +14,7 @@ import signal
 import sys
 from types import FrameType
 
-from ._common import add_design_arguments, design_and_config, positive_float
+from ._common import add_design_arguments, design_and_config, positive_float, simulation_of
 
 NAME = "view"
 HELP = "live 3D view of a design in meshcat (plays a trajectory in a loop; Ctrl-C ends)"
@@ -41,7 +41,9 @@ def run(args: argparse.Namespace) -> int:
     from ..viz import build_scene, load_visual_model, meshcat_server, motion_frames, play_loop, scenario_motion
 
     design, cfg = design_and_config(args)
-    trajectory, slowdown = scenario_motion(design, cfg, args.trajectory, fps=args.fps, slowdown=args.slowdown)
+    trajectory, slowdown = scenario_motion(
+        design, simulation_of(cfg), args.trajectory, fps=args.fps, slowdown=args.slowdown
+    )
     vm = load_visual_model(design)
     frames = motion_frames(vm, trajectory.t, trajectory.Q, trajectory.theta_in, fps=args.fps, slowdown=slowdown)
     previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}

@@ -1,30 +1,10 @@
-"""Pinocchio model of the coaxial SPM: kinematic tree, loop closures, mechanism state -> (q, v, a).
+"""The closed-loop Pinocchio model of the SPM: the tree plus two CONTACT_6D loop closures.
 
-This is the only module of spm_pin that calls Pinocchio's constraint API (pin 4.1, DESIGN.md section 3).
-
-Kinematic tree (CONVENTIONS-internal.md, identical to ``urdf_templates/spm.urdf.xacro``): for each leg
-i = 1, 2, 3 (eta_i = 0, 120, 240 deg) the chain ``base -leg{i}_theta-> leg{i}_slider -leg{i}_psi->
-leg{i}_distal -leg{i}_xi-> platform`` (leg 1) or ``-> leg{i}_stub`` (legs 2, 3, massless). All joints are
-revolute about axes through O:
-
-- ``leg{i}_theta``: placement rpy (0, 0, eta_i), axis (0, 0, -1) (``JointModelRevoluteUnaligned``; Pinocchio's
-  URDF parser turns a -z axis into this joint type, not into ``JointModelRZ``), q = theta_i;
-- ``leg{i}_psi``: placement identity, axis v0 = (0, sin a1, -cos a1);
-- ``leg{i}_xi``: placement rpy (eps, 0, 0), eps = alpha1 + alpha2 + beta - pi, axis w* = (0, sin b, cos b).
-
-The platform link frame is Q and the stub of leg i is Q Rz(eta_i) when the loops are closed. Legs 2 and 3
-are welded to the platform with ``CONTACT_6D`` constraints between the frames ``closure{i}_stub`` and
-``closure{i}_platform`` (LOCAL). Their 12 x 9 Jacobian has rank 6: each weld of two chains that rotate
-about O has 3 independent rotation rows; its translation rows are omega x r and depend on them. The
-admissible-velocity map G (9 x 3, actuator rates -> all joint rates) spans the Jacobian's null space.
-
-Indices: joints are addressed by name (``leg{i}_{theta,psi,xi}``); :attr:`SpmModel.idx_v` is a (3 legs,
-3 joints) table of velocity indices, joint order theta, psi, xi.
+The only module of spm_pin that calls Pinocchio's constraint API (pin 4.1).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -32,130 +12,22 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .design import Design
-from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties
-from .kinematics import ETA, U_AXES, jacobians, v_axes, w_axes
+from ..design import Design
+from ..kinematics.ik import ETA, v_axes, w_axes
+from ..kinematics.orientation import rodrigues_batch, rot_x, rot_z, rot_z_batch
+from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
+from .tree import JOINT_KINDS, LegGeometry, TreeParameters, joint_name, stub_inertia
 
-__all__ = [
-    "JOINT_KINDS",
-    "joint_name",
-    "SpmModel",
-    "ClosureResidual",
-    "leg_rates_given_inputs",
-    "leg_accelerations_given_inputs",
-    "admissible_velocity_map",
-    "rot_x",
-    "rot_z",
-]
+__all__ = ["DEFAULT_BAUMGARTE", "DEFAULT_PROXIMAL", "ClosureResidual", "closure_residual", "SpmModel"]
 
 Array = NDArray[np.float64]
 
-#: the joints of a leg, in chain order
-JOINT_KINDS: tuple[str, str, str] = ("theta", "psi", "xi")
 
 #: default Baumgarte gains (Kp [1/s^2], Kd [1/s]) and proximal settings of the closed-loop forward dynamics
 DEFAULT_BAUMGARTE: tuple[float, float] = (400.0, 40.0)
+
+
 DEFAULT_PROXIMAL: tuple[float, float, int] = (1e-12, 1e-8, 20)
-
-
-def joint_name(leg: int, kind: str) -> str:
-    """Name of joint ``kind`` (theta, psi or xi) of leg ``leg`` (0-based)."""
-    return f"leg{leg + 1}_{kind}"
-
-
-def rot_x(angle: float) -> Array:
-    """Rx(angle), (3, 3)."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_z(angle: float) -> Array:
-    """Rz(angle), (3, 3)."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot_z_batch(angle: Array) -> Array:
-    """Rz of an array of angles (...) -> (..., 3, 3)."""
-    c, s = np.cos(angle), np.sin(angle)
-    R = np.zeros(angle.shape + (3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
-    return R
-
-
-def _rodrigues_batch(axis: Array, angle: Array) -> Array:
-    """Rot(axis, angle) for a fixed unit axis (3,) and angles (...) -> (..., 3, 3)."""
-    K = pin.skew(axis)
-    K2 = K @ K
-    return np.eye(3) + np.sin(angle)[..., None, None] * K + (1.0 - np.cos(angle))[..., None, None] * K2
-
-
-def _body_frame(angle: float) -> Array:
-    """Rotation with columns (0, sX, cX), (0, -cX, sX), (1, 0, 0) (CONVENTIONS-internal.md body frames)."""
-    s, c = math.sin(angle), math.cos(angle)
-    return np.array([[0.0, 0.0, 1.0], [s, -c, 0.0], [c, s, 0.0]])
-
-
-def _to_pin_inertia(body: BodyInertia, R_link_body: Array) -> pin.Inertia:
-    """A body's inertia (DESIGN body frame) expressed in its link frame: com' = R com, I' = R I R^T."""
-    com = R_link_body @ body.com
-    inertia = R_link_body @ body.inertia @ R_link_body.T
-    return pin.Inertia(float(body.mass), com, 0.5 * (inertia + inertia.T))
-
-
-class _Geometry:
-    """Axis vectors of a design's legs (no mass properties; cheap): v0, w*, w_ref [leg coordinates], eps."""
-
-    __slots__ = ("v0", "w_leg", "w_ref", "eps")
-
-    def __init__(self, design: Design) -> None:
-        a1, a2, b = design.alpha1, design.alpha2, design.beta
-        self.eps = a1 + a2 + b - math.pi
-        self.v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
-        self.w_leg = np.array([0.0, math.sin(b), math.cos(b)])
-        self.w_ref = np.array([0.0, math.sin(math.pi - a1 - a2), math.cos(math.pi - a1 - a2)])
-
-
-@dataclass(frozen=True)
-class _TreeParameters:
-    """Design-dependent numbers of the tree (joint placements, axes, inertias, frame placements)."""
-
-    theta_placement: tuple[pin.SE3, pin.SE3, pin.SE3]
-    xi_placement: pin.SE3
-    v0: Array
-    w_leg: Array
-    w_ref: Array
-    eps: float
-    slider: pin.Inertia
-    distal: pin.Inertia
-    platform: pin.Inertia
-    closure_platform: tuple[pin.SE3, pin.SE3]
-    closure_stub: pin.SE3
-
-    @classmethod
-    def of(cls, design: Design) -> _TreeParameters:
-        a1, a2, b = design.alpha1, design.alpha2, design.beta
-        eps = a1 + a2 + b - math.pi
-        v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
-        w_leg = np.array([0.0, math.sin(b), math.cos(b)])
-        w_ref = np.array([0.0, math.sin(math.pi - a1 - a2), math.cos(math.pi - a1 - a2)])
-        mp = mass_properties(design)
-        h = design.R * math.cos(b)
-        return cls(
-            theta_placement=tuple(pin.SE3(rot_z(float(e)), np.zeros(3)) for e in ETA),  # type: ignore[arg-type]
-            xi_placement=pin.SE3(rot_x(eps), np.zeros(3)),
-            v0=v0,
-            w_leg=w_leg,
-            w_ref=w_ref,
-            eps=eps,
-            slider=_to_pin_inertia(mp.slider, _body_frame(math.pi - a1 / 2.0)),
-            distal=_to_pin_inertia(mp.distal, _body_frame(math.pi - a1 - a2 / 2.0)),
-            platform=_to_pin_inertia(mp.platform, np.eye(3)),
-            closure_platform=tuple(  # type: ignore[arg-type]
-                pin.SE3(rot_z(float(e)), np.array([0.0, 0.0, h])) for e in ETA[1:]
-            ),
-            closure_stub=pin.SE3(np.eye(3), np.array([0.0, 0.0, h])),
-        )
 
 
 @dataclass(frozen=True)
@@ -196,70 +68,6 @@ def closure_residual(
             pos[k, c] = np.linalg.norm(rel.translation)
             rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
     return ClosureResidual(pos, rot)
-
-
-def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array) -> Array:
-    """Joint rates [theta_dot, psi_dot, xi_dot] of each leg from the platform and input rates.
-
-    Solves psi_dot v + xi_dot w = omega - theta_dot u (Eq. 13) with a = v x w:
-    psi_dot = ((r x w) . a) / |a|^2, xi_dot = ((v x r) . a) / |a|^2, r = omega - theta_dot u. Unlike
-    :func:`spm_pin.kinematics.leg_joint_rates` this stays finite at a serial singularity (b_i = 0).
-    v, w: (n, 3, 3); omega: (n, 3) [rad/s]; theta_dot: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
-    """
-    r = omega[:, None, :] - theta_dot[..., None] * U_AXES
-    a = np.cross(v, w)
-    a2 = np.einsum("nli,nli->nl", a, a)
-    psi_dot = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
-    xi_dot = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
-    return np.stack([theta_dot, psi_dot, xi_dot], axis=-1)
-
-
-def leg_accelerations_given_inputs(
-    v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array, theta_ddot: Array
-) -> Array:
-    """Joint accelerations of each leg from the platform and input accelerations (differentiated Eq. 13).
-
-    omega_dot = theta_ddot u + psi_ddot v + xi_ddot w + psi_dot theta_dot (u x v) + xi_dot (omega x w),
-    solved for (psi_ddot, xi_ddot) as in :func:`leg_rates_given_inputs`.
-    v, w: (n, 3, 3); omega, omega_dot, theta_ddot: (n, 3); rates: (n, 3, 3) -> (n, 3, 3) [rad/s^2].
-    """
-    bias = rates[..., 1:2] * rates[..., 0:1] * np.cross(U_AXES, v) + rates[..., 2:3] * np.cross(omega[:, None, :], w)
-    r = omega_dot[:, None, :] - bias - theta_ddot[..., None] * U_AXES
-    a = np.cross(v, w)
-    a2 = np.einsum("nli,nli->nl", a, a)
-    psi_dd = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
-    xi_dd = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
-    return np.stack([theta_ddot, psi_dd, xi_dd], axis=-1)
-
-
-def admissible_velocity_map(v: Array, w: Array) -> tuple[Array, Array]:
-    """Per-leg joint rates for unit input rates, and omega per unit input rate.
-
-    omega = A^-1 B theta_dot (Eq. 6); for theta_dot = e_k the rates of leg i follow from
-    :func:`leg_rates_given_inputs`. v, w: (n, 3, 3).
-
-    Returns:
-        rates: (n, 3 legs, 3 joints, 3 inputs) d(joint rate)/d(theta_dot_k).
-        Jinv: (n, 3, 3) J^-1 = A^-1 B, d omega / d theta_dot.
-    """
-    A, b = jacobians(v, w)
-    Jinv = np.linalg.solve(A, b[..., None] * np.eye(3))  # A^-1 B, B = diag(b) (Eq. 6)
-    n = v.shape[0]
-    eye = np.eye(3)
-    # r[n, leg, k, :] = omega_k - delta_{leg,k} u
-    omega_k = np.swapaxes(Jinv, 1, 2)  # (n, k, xyz)
-    r = omega_k[:, None, :, :] - eye[None, :, :, None] * U_AXES[None, :, None, :]
-    a = np.cross(v, w)  # (n, leg, xyz)
-    a2 = np.einsum("nli,nli->nl", a, a)
-    psi = np.einsum("nlki,nli->nlk", np.cross(r, w[:, :, None, :]), a) / a2[..., None]
-    xi = np.einsum("nlki,nli->nlk", np.cross(v[:, :, None, :], r), a) / a2[..., None]
-    theta = np.broadcast_to(eye, (n, 3, 3))
-    return np.stack([theta, psi, xi], axis=2).astype(np.float64), np.asarray(Jinv, dtype=np.float64)
-
-
-def _stub_inertia() -> pin.Inertia:
-    """The negligible inertia of a stub body (COM at O), the same as in the URDF template."""
-    return pin.Inertia(STUB_MASS, np.zeros(3), STUB_INERTIA * np.eye(3))
 
 
 class SpmModel:
@@ -321,7 +129,7 @@ class SpmModel:
     @classmethod
     def build(cls, design: Design) -> SpmModel:
         """Build the tree programmatically (``pin.Model.addJoint`` / ``appendBodyToJoint`` / ``addFrame``)."""
-        p = _TreeParameters.of(design)
+        p = TreeParameters.of(design)
         model = pin.Model()
         model.name = "spm"
         model.addFrame(pin.Frame("base", 0, 0, pin.SE3.Identity(), pin.FrameType.BODY))
@@ -346,7 +154,7 @@ class SpmModel:
                     "xi",
                     p.xi_placement,
                     pin.JointModelRevoluteUnaligned(p.w_leg),
-                    p.platform if i == 0 else _stub_inertia(),
+                    p.platform if i == 0 else stub_inertia(),
                     "platform" if i == 0 else f"leg{i + 1}_stub",
                 ),
             ):
@@ -386,7 +194,7 @@ class SpmModel:
         Raises:
             ImportError: while ``spm_pin.urdf`` does not exist.
         """
-        from .urdf import urdf_string  # deferred: xacro is slow to import
+        from ..urdf import urdf_string  # deferred: xacro is slow to import
 
         model = pin.buildModelFromXML(urdf_string(design))
         return cls(model, design)
@@ -394,7 +202,7 @@ class SpmModel:
     def update(self, design: Design) -> SpmModel:
         """Rewrite the model in place for ``design`` (same tree): joint placements and axes, inertias, the
         closure frames and constraint placements; datas are recreated. Returns ``self``."""
-        p = _TreeParameters.of(design)
+        p = TreeParameters.of(design)
         m = self.model
         for i in range(3):
             jt, jp, jx = (int(j) for j in self.joint_ids[i])
@@ -408,7 +216,7 @@ class SpmModel:
                 m.joints[jid] = new
             m.inertias[jt] = p.slider
             m.inertias[jp] = p.distal
-            m.inertias[jx] = p.platform if i == 0 else _stub_inertia()
+            m.inertias[jx] = p.platform if i == 0 else stub_inertia()
         for k, (f_stub, f_plat) in enumerate(self.closure_frames):
             m.frames[f_plat].placement = p.closure_platform[k]
             m.frames[f_stub].placement = p.closure_stub
@@ -478,17 +286,17 @@ class SpmModel:
         """
         Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
         th = np.asarray(theta_in, dtype=float).reshape(-1, 3)
-        p = _Geometry(self.design)
+        p = LegGeometry(self.design)
         w = w_axes(self.design, Q)  # (n, leg, xyz)
-        S = _rot_z_batch(ETA - th)  # slider frames (n, leg, 3, 3)
+        S = rot_z_batch(ETA - th)  # slider frames (n, leg, 3, 3)
         w_loc = np.einsum("nlji,nlj->nli", S, w)  # S^T w
         v0, w_ref = p.v0, p.w_ref
         cross = np.cross(w_ref, w_loc)
         num = cross @ v0
         den = w_loc @ w_ref - (v0 @ w_ref) * (w_loc @ v0)
         psi = np.arctan2(num, den)
-        D = S @ _rodrigues_batch(v0, psi)  # distal frames
-        Rz_eta = _rot_z_batch(ETA)
+        D = S @ rodrigues_batch(v0, psi)  # distal frames
+        Rz_eta = rot_z_batch(ETA)
         Rxi = rot_x(-p.eps) @ np.swapaxes(D, -1, -2) @ Q[:, None] @ Rz_eta  # (n, leg, 3, 3)
         vee = 0.5 * np.stack(
             [

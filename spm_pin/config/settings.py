@@ -1,0 +1,140 @@
+"""The evaluation's sections ([workspace], [constraints], [stiffness]) and [simulation]: TOML tables ->
+typed settings."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from ..dynamics import SimulationSettings
+from ..errors import ConfigError
+from ..evaluate import CONSTRAINT_NAMES, GCI_MEASURES, ConstraintSettings, EvaluationSettings, WorkspaceSettings
+from ..stiffness import MOMENT_SETS, StiffnessSettings
+from .toml import check_keys, get_float, get_int, get_str, get_vector
+
+__all__ = [
+    "WORKSPACE_KEYS",
+    "CONSTRAINT_KEYS",
+    "STIFFNESS_KEYS",
+    "SIMULATION_KEYS",
+    "workspace_settings",
+    "constraint_settings",
+    "stiffness_settings",
+    "evaluation_settings",
+    "simulation_settings",
+    "section",
+]
+
+WORKSPACE_KEYS = ("n_phi", "n_tilt", "n_sigma", "tilt_max_deg", "gci_measure")
+CONSTRAINT_KEYS = (
+    "R0",
+    "gap_min_deg",
+    "min_inverse_condition",
+    "T_max",
+    "external_moment",
+    "trajectory_samples",
+    "active",
+)
+STIFFNESS_KEYS = ("E", "G", "actuator_stiffness", "moment_box", "moment_set", "max_translation", "max_rotation")
+SIMULATION_KEYS = ("orientation0", "input_speed", "external_moment", "duration", "dt", "on_singularity")
+
+
+def section(cfg: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    """The table ``cfg[name]`` ({} when absent); a value that is not a table raises :class:`ConfigError`."""
+    tab = cfg.get(name, {})
+    if not isinstance(tab, Mapping):
+        raise ConfigError(name, "must be a table")
+    return tab
+
+
+def workspace_settings(table: Mapping[str, Any], where: str = "workspace") -> WorkspaceSettings:
+    """Parse [workspace]: n_phi, n_tilt, n_sigma (1..360), tilt_max_deg (0, 90], gci_measure."""
+    check_keys(table, WORKSPACE_KEYS, where)
+    return WorkspaceSettings(
+        n_phi=get_int(table, "n_phi", where, 12, lo=1, hi=360),
+        n_tilt=get_int(table, "n_tilt", where, 10, lo=1, hi=360),
+        n_sigma=get_int(table, "n_sigma", where, 12, lo=1, hi=360),
+        tilt_max=math.radians(get_float(table, "tilt_max_deg", where, 45.0, lo=0.0, hi=90.0, lo_open=True)),
+        gci_measure=get_str(table, "gci_measure", where, "mean", choices=GCI_MEASURES),
+    )
+
+
+def constraint_settings(table: Mapping[str, Any], where: str = "constraints") -> ConstraintSettings:
+    """Parse [constraints]; unknown keys and out-of-range values raise :class:`ConfigError`."""
+    check_keys(table, CONSTRAINT_KEYS, where)
+    active_raw = table.get("active", list(CONSTRAINT_NAMES))
+    if not isinstance(active_raw, list) or not all(isinstance(x, str) for x in active_raw):
+        raise ConfigError(f"{where}.active", f"must be a list of constraint names, got {active_raw!r}")
+    for name in active_raw:
+        if name not in CONSTRAINT_NAMES:
+            raise ConfigError(f"{where}.active", f"unknown constraint {name!r}; valid: {', '.join(CONSTRAINT_NAMES)}")
+    if len(set(active_raw)) != len(active_raw):
+        raise ConfigError(f"{where}.active", "lists a constraint twice")
+    return ConstraintSettings(
+        R0=get_float(table, "R0", where, 0.120, lo=0.0, lo_open=True),
+        gap_min=math.radians(get_float(table, "gap_min_deg", where, 10.0, lo=0.0, hi=120.0, lo_open=True)),
+        min_inverse_condition=get_float(table, "min_inverse_condition", where, 0.1, lo=0.0, hi=1.0, lo_open=True),
+        T_max=get_float(table, "T_max", where, 15.0, lo=0.0, lo_open=True),
+        external_moment=get_vector(table, "external_moment", where, 3, (5.0, 5.0, 5.0)),  # type: ignore[arg-type]
+        trajectory_samples=get_int(table, "trajectory_samples", where, 200, lo=2, hi=100_000),
+        active=tuple(n for n in CONSTRAINT_NAMES if n in active_raw),
+    )
+
+
+def stiffness_settings(table: Mapping[str, Any], where: str = "stiffness") -> StiffnessSettings:
+    """Parse [stiffness]: ``actuator_stiffness`` [N m/rad] (a number or ``"inf"``), ``moment_box`` [N m]
+    (3 values > 0), ``moment_set`` (``"box"`` | ``"axes"``), ``max_translation`` [m], ``max_rotation`` [rad].
+
+    ``E`` and ``G`` [Pa] belong to the design's material (:func:`spm_pin.config.design_from_table`); they are
+    only range-checked here.
+    """
+    d = StiffnessSettings()
+    check_keys(table, STIFFNESS_KEYS, where)
+    for key in ("E", "G"):
+        if key in table:
+            get_float(table, key, where, lo=0.0, lo_open=True)
+    return StiffnessSettings(
+        actuator_stiffness=get_float(
+            table, "actuator_stiffness", where, d.actuator_stiffness, lo=0.0, lo_open=True, allow_inf=True
+        ),
+        moment_box=get_vector(table, "moment_box", where, 3, d.moment_box, lo=0.0, lo_open=True),  # type: ignore[arg-type]
+        moment_set=get_str(table, "moment_set", where, d.moment_set, choices=MOMENT_SETS),
+        max_translation=get_float(table, "max_translation", where, d.max_translation, lo=0.0, lo_open=True),
+        max_rotation=get_float(table, "max_rotation", where, d.max_rotation, lo=0.0, lo_open=True),
+    )
+
+
+def evaluation_settings(cfg: Mapping[str, Any]) -> EvaluationSettings:
+    """The evaluation's sections of a whole config; missing sections take the defaults."""
+    return EvaluationSettings(
+        workspace_settings(section(cfg, "workspace")),
+        constraint_settings(section(cfg, "constraints")),
+        stiffness_settings(section(cfg, "stiffness")),
+    )
+
+
+def simulation_settings(table: Any) -> SimulationSettings:
+    """Parse [simulation]: ``orientation0`` (phi, theta, sigma) [deg], ``input_speed`` [rad/s],
+    ``external_moment`` [N m], ``duration`` [s] > 0, ``dt`` [s] in (0, duration], ``on_singularity``
+    (``"error"`` | ``"truncate"``)."""
+    where = "simulation"
+    if not isinstance(table, Mapping):
+        raise ConfigError(where, "must be a table")
+    check_keys(table, SIMULATION_KEYS, where)
+    ori = get_vector(table, "orientation0", where, 3)
+    speed = get_vector(table, "input_speed", where, 3)
+    moment = get_vector(table, "external_moment", where, 3, (0.0, 0.0, 0.0))
+    duration = get_float(table, "duration", where, 0.17, lo=0.0, lo_open=True)
+    dt = get_float(table, "dt", where, 0.0005, lo=0.0, lo_open=True)
+    if dt > duration:
+        raise ConfigError(f"{where}.dt", f"must not exceed the duration {duration:g} s, got {dt:g}")
+    mode = get_str(table, "on_singularity", where, "error", choices=("error", "truncate"))
+    return SimulationSettings(
+        tuple(math.radians(x) for x in ori),  # type: ignore[arg-type]
+        speed,  # type: ignore[arg-type]
+        moment,  # type: ignore[arg-type]
+        duration,
+        dt,
+        mode,
+    )

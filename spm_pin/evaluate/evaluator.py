@@ -1,0 +1,293 @@
+"""One design -> objectives, constraints and diagnostics (paper Sec. 4, Eqs. 20-31): the optimizer's only
+entry.
+
+The objectives, constraints and the symmetry shortcut are described in docs/model.md, 'The optimization
+problem'.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..design import Design
+from ..dynamics import trajectory_torques
+from ..dynamics.trajectory import trajectory_orientations
+from ..errors import SpmError
+from ..inertia import total_mass
+from ..kinematics.ik import closure_miss, inverse_kinematics, min_unit_gap
+from ..kinematics.jacobians import inverse_condition, kinematic_jacobian
+from ..kinematics.orientation import orientation_matrix
+from ..paper import TABLE5
+from ..stiffness.vjm import cartesian_compliance
+from .result import UNREACHABLE_PENALTY, Diagnostics, Evaluation, finite_violation
+from .settings import CONSTRAINT_NAMES, VARIABLE_NAMES, EvaluationSettings
+
+__all__ = ["Evaluator", "trajectory_torques_1thread", "evaluate", "paper_reference"]
+
+Array = NDArray[np.float64]
+log = logging.getLogger(__name__)
+
+
+def _tilt_band_weights(tilts: Array, tilt_max: float) -> Array:
+    """Solid angle of the band of pointing directions each tilt level stands for (``"area"`` measure)."""
+    t = np.asarray(tilts, dtype=float)
+    if t.size == 1:
+        return np.ones(1)
+    mid = 0.5 * (t[1:] + t[:-1])
+    lo = np.concatenate([[0.0], mid])
+    hi = np.concatenate([mid, [tilt_max]])
+    return np.cos(lo) - np.cos(hi)
+
+
+class Evaluator:
+    """Evaluates designs under fixed settings, with the grids and their symmetry reduction precomputed.
+
+    Cheap to construct (a few ms); keep one per process. ``evaluate_variables`` takes the optimizer's
+    vector (alpha1, alpha2, beta [deg], a, R [m]) and applies it to ``template`` (working mode, material and
+    mass model).
+    """
+
+    def __init__(self, settings: EvaluationSettings | None = None, template: Design | None = None) -> None:
+        self.settings = settings if settings is not None else EvaluationSettings()
+        self.template = template if template is not None else Design.from_degrees(60.0, 90.0, 90.0, 0.01, 0.2)
+        ws = self.settings.workspace
+        self.grid = ws.grid()  # (n, 3) [rad]
+        phi, tilt, sigma = self.grid.T
+        # symmetry classes: (tilt, sigma - phi mod 2 pi), rounded so that equal angles compare equal
+        psi = np.mod(sigma - phi, 2.0 * np.pi)
+        psi_key = np.round(psi * 1e9).astype(np.int64) % int(round(2.0 * np.pi * 1e9))
+        tilt_key = np.round(tilt * 1e9).astype(np.int64)
+        keys = np.stack([tilt_key, psi_key], axis=-1)
+        uniq, first, inverse, counts = np.unique(
+            keys, axis=0, return_index=True, return_inverse=True, return_counts=True
+        )
+        self._class_of_point = inverse.ravel()
+        self._reduced = self.grid[first]  # one representative per class (its own phi), exact orientation
+        self._Q_reduced = orientation_matrix(self._reduced[:, 0], self._reduced[:, 1], self._reduced[:, 2])
+        # rotation about z taking each class representative to each grid point: Q_k = Rz(g_k) Q_rep
+        g_k = phi - self._reduced[self._class_of_point, 0]
+        cg, sg = np.cos(g_k), np.sin(g_k)
+        self._rot_of_point = np.zeros((g_k.size, 3, 3))
+        self._rot_of_point[:, 0, 0], self._rot_of_point[:, 0, 1] = cg, -sg
+        self._rot_of_point[:, 1, 0], self._rot_of_point[:, 1, 1] = sg, cg
+        self._rot_of_point[:, 2, 2] = 1.0
+        counts = counts.astype(float)
+        if ws.gci_measure == "mean":
+            weights = counts
+        else:
+            tilts = np.linspace(0.0, ws.tilt_max, ws.n_tilt) if ws.n_tilt > 1 else np.array([ws.tilt_max])
+            band = _tilt_band_weights(tilts, ws.tilt_max)
+            level = np.argmin(np.abs(self._reduced[:, 1][:, None] - tilts[None, :]), axis=1)
+            # each grid point of a tilt level shares the band equally
+            per_level = np.bincount(level, weights=counts, minlength=tilts.size)
+            weights = counts * band[level] / per_level[level]
+        self._weights = weights / weights.sum()
+        self._counts = counts
+        cs = self.settings.constraints
+        if "g7" in cs.active:
+            traj = np.concatenate(
+                [trajectory_orientations(1, cs.trajectory_samples), trajectory_orientations(2, cs.trajectory_samples)]
+            )
+            self._Q_traj: Array | None = orientation_matrix(traj[:, 0], traj[:, 1], traj[:, 2])
+        else:
+            self._Q_traj = None
+
+    @property
+    def n_points(self) -> int:
+        """Number of workspace grid points n = n_phi n_tilt n_sigma."""
+        return int(self.grid.shape[0])
+
+    @property
+    def n_classes(self) -> int:
+        """Number of distinct (tilt, sigma - phi) classes the kinematic quantities are computed on."""
+        return int(self._reduced.shape[0])
+
+    def design(self, x: Sequence[float]) -> Design:
+        """The template design with the variables x = (alpha1, alpha2, beta [deg], a, R [m])."""
+        a1, a2, b, a, R = (float(v) for v in x)
+        return self.template.with_variables(math.radians(a1), math.radians(a2), math.radians(b), a, R)
+
+    def evaluate_variables(self, x: Sequence[float]) -> Evaluation:
+        """:meth:`evaluate` of :meth:`design` (x in degrees / metres)."""
+        return self.evaluate(self.design(x))
+
+    def kinematic_point_values(self, design: Design) -> dict[str, Array]:
+        """Per grid point (full grid, expanded from the symmetry classes): ``inverse_condition``,
+        ``miss`` (closure miss angle [rad], max over legs, see :func:`closure_miss`) and ``gap`` [rad]."""
+        ic, miss, gap = self._kinematics(design)
+        idx = self._class_of_point
+        return {"inverse_condition": ic[idx], "miss": miss[idx], "gap": gap[idx]}
+
+    def _kinematics(self, design: Design) -> tuple[Array, Array, Array]:
+        ik = inverse_kinematics(design, self._Q_reduced)
+        ic = inverse_condition(kinematic_jacobian(ik.v, ik.w))
+        return ic, closure_miss(design, ik), min_unit_gap(ik.theta_in)
+
+    def evaluate(self, design: Design) -> Evaluation:
+        """Objectives, constraints and diagnostics of ``design`` (never raises for a geometric failure)."""
+        cs = self.settings.constraints
+        active = cs.active
+        deg = np.degrees
+        mass = float(total_mass(design))
+        ic, miss, gap = self._kinematics(design)
+        gci = float(np.dot(self._weights, ic))
+        k_ic = int(np.argmin(ic))
+        # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
+        k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
+        max_miss = float(miss.max())
+        traj_miss: float | None = None
+        if self._Q_traj is not None:
+            traj_miss = float(closure_miss(design, inverse_kinematics(design, self._Q_traj)).max())
+        g = dict.fromkeys(CONSTRAINT_NAMES)
+        r_sin = design.R * math.sin(design.alpha1)
+        g["g1"] = 1.0 - r_sin / cs.R0
+        g["g2"] = 1.0 - float(gap[k_gap]) / cs.gap_min
+        g3 = max(max_miss, traj_miss or 0.0) / math.pi  # normalized: the miss angle is at most pi
+        g["g3"] = g3
+        reachable = g3 <= 0.0
+        diag: dict[str, Any] = {
+            "gci": gci,
+            "gci_measure": self.settings.workspace.gci_measure,
+            "min_inverse_condition": float(ic[k_ic]),
+            "at_min_inverse_condition_deg": tuple(float(v) for v in deg(self._reduced[k_ic])),
+            "min_gap_deg": float(deg(gap[k_gap])),
+            "at_min_gap_deg": tuple(float(v) for v in deg(self._reduced[k_gap])),
+            "max_closure_miss_rad": max_miss,
+            "unreachable_points": int(self._counts[miss > 0.0].sum()),
+            "trajectory_closure_miss_rad": traj_miss,
+            "R_sin_alpha1_m": r_sin,
+        }
+        if not reachable:
+            g["g4"] = UNREACHABLE_PENALTY
+            for name in ("g5", "g6", "g7"):
+                if name in active:
+                    g[name] = UNREACHABLE_PENALTY
+            diag["note"] = (
+                f"unreachable workspace (g3 = {g['g3']:.3g}): g4-g7 set to the penalty {UNREACHABLE_PENALTY:g}"
+            )
+        else:
+            g["g4"] = 1.0 - float(ic[k_ic]) / cs.min_inverse_condition
+            if "g5" in active or "g6" in active:
+                self._strength(design, g, diag)
+            if "g7" in active:
+                self._torques(design, g, diag)
+        constraints = tuple(None if g[n] is None else finite_violation(g[n]) for n in CONSTRAINT_NAMES)  # type: ignore[arg-type]
+        variables = tuple(
+            float(v) for v in (deg(design.alpha1), deg(design.alpha2), deg(design.beta), design.a, design.R)
+        )
+        return Evaluation(
+            variables,  # type: ignore[arg-type]
+            mass,
+            finite_violation(1.0 - gci),
+            constraints,
+            active,  # type: ignore[arg-type]
+            Diagnostics(**diag),
+        )
+
+    def deflections(self, design: Design) -> tuple[Array, Array, Array, Array]:
+        """Worst deflections over the full grid (Eqs. 27, 28), as :func:`spm_pin.stiffness.worst_deflections`.
+
+        The compliance K^-1 is computed once per symmetry class and rotated to every grid point: rotating
+        the whole mechanism by g about z (possible because the inputs are coaxial) maps the orientation Q to
+        Rz(g) Q and the compliance about O to diag(Rz, Rz) C diag(Rz, Rz)^T, while the moment box stays fixed
+        in the base frame; the worst case over the box is then taken at each of the n grid points.
+        ``tests/test_evaluate.py`` checks the result against ``worst_deflections`` on the full grid.
+        Call only for a reachable design.
+
+        Returns:
+            translation_m (3,), rotation_rad (3,), orientation of the largest translation and of the
+            largest rotation (phi, tilt, sigma) [rad].
+        """
+        st = self.settings.stiffness
+        C = cartesian_compliance(design, st, self._reduced, check_reachable=False)
+        Cm = C[:, :, 3:][self._class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
+        Rz = self._rot_of_point
+        D = np.empty_like(Cm)
+        D[:, :3] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, :3], Rz, optimize=False)
+        D[:, 3:] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, 3:], Rz, optimize=False)
+        weighted = np.abs(D) * np.asarray(st.moment_box)
+        per_point = weighted.sum(axis=-1) if st.moment_set == "box" else weighted.max(axis=-1)
+        worst = per_point.max(axis=0)
+        k_t = int(np.argmax(per_point[:, :3].max(axis=1)))
+        k_r = int(np.argmax(per_point[:, 3:].max(axis=1)))
+        return worst[:3], worst[3:], self.grid[k_t], self.grid[k_r]
+
+    def _strength(self, design: Design, g: dict[str, float | None], diag: dict[str, Any]) -> None:
+        st = self.settings.stiffness
+        trans, rot, at_t, at_r = self.deflections(design)
+        tmax, rmax = float(trans.max()), float(rot.max())
+        if "g5" in self.settings.constraints.active:
+            g["g5"] = tmax / st.max_translation - 1.0
+        if "g6" in self.settings.constraints.active:
+            g["g6"] = rmax / st.max_rotation - 1.0
+        diag.update(
+            max_translation_m=tmax,
+            max_rotation_rad=rmax,
+            translation_m=tuple(float(v) for v in trans),
+            rotation_rad=tuple(float(v) for v in rot),
+            at_max_translation_deg=tuple(float(v) for v in np.degrees(at_t)),
+            at_max_rotation_deg=tuple(float(v) for v in np.degrees(at_r)),
+            moment_set=st.moment_set,
+        )
+
+    def _torques(self, design: Design, g: dict[str, float | None], diag: dict[str, Any]) -> None:
+        cs = self.settings.constraints
+        best: tuple[float, int, int, float] | None = None
+        per: list[float] = []
+        try:
+            for which in (1, 2):
+                res = trajectory_torques_1thread(design, which, cs.trajectory_samples, cs.external_moment)
+                peak, leg, time = _torque_peak(res)
+                per.append(peak)
+                if best is None or peak > best[0]:
+                    best = (peak, which, leg, time)
+        except SpmError as err:  # unreachable or singular along a trajectory
+            log.info("trajectory torques failed for %s: %s", design.degrees, err)
+            g["g7"] = UNREACHABLE_PENALTY
+            diag["note"] = f"trajectory torques failed: {err}; g7 set to the penalty {UNREACHABLE_PENALTY:g}"
+            return
+        assert best is not None
+        peak, which, leg, time = best
+        g["g7"] = peak / cs.T_max - 1.0
+        diag.update(
+            max_torque_Nm=finite_violation(peak),
+            max_torque_trajectory=which,
+            max_torque_leg=leg,
+            max_torque_time_s=time,
+            max_torque_per_trajectory_Nm=(finite_violation(per[0]), finite_violation(per[1])),
+        )
+
+
+def trajectory_torques_1thread(design: Design, which: int, n_samples: int, external_moment: Sequence[float]) -> Any:
+    """:func:`spm_pin.dynamics.trajectory_torques` on one thread (the evaluation runs one process per core)."""
+    return trajectory_torques(design, which, n_samples, external_moment, num_threads=1)
+
+
+def _torque_peak(res: Any) -> tuple[float, int, float]:
+    """(peak tau_a [N m], leg 1-3, time [s]) of a :class:`spm_pin.dynamics.TorqueResult`."""
+    k, leg = res.argmax
+    return float(res.tau_a_max), int(leg) + 1, float(res.t[k])
+
+
+def evaluate(design: Design, settings: EvaluationSettings | None = None) -> Evaluation:
+    """Objectives, constraints and diagnostics of one design (builds a one-off :class:`Evaluator`)."""
+    return Evaluator(settings, design).evaluate(design)
+
+
+def paper_reference(design: Design, tol_deg: float = 0.05, tol_m: float = 5e-5) -> tuple[str, dict[str, float]] | None:
+    """The paper's Table 5 entry whose variables match ``design`` within the published rounding, as
+    (name, {"mass", "mgci", "min_inverse_condition"}), or ``None``."""
+    d = design.degrees
+    for name, ref in TABLE5.items():
+        x = dict(zip(VARIABLE_NAMES, ref["x"], strict=True))  # type: ignore[call-overload]
+        if all(abs(d[k] - x[k]) <= tol_deg for k in ("alpha1", "alpha2", "beta")) and all(
+            abs(d[k] - x[k]) <= tol_m for k in ("a", "R")
+        ):
+            return name, {k: float(ref[k]) for k in ("mass", "mgci", "min_inverse_condition")}  # type: ignore[arg-type]
+    return None

@@ -1,0 +1,87 @@
+"""Settings of a design evaluation: the workspace grid (Eq. 22) and the constraints g1-g7 (Eq. 31)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..kinematics.orientation import workspace_grid
+from ..stiffness.settings import StiffnessSettings
+
+__all__ = [
+    "CONSTRAINT_NAMES",
+    "VARIABLE_NAMES",
+    "GCI_MEASURES",
+    "WorkspaceSettings",
+    "ConstraintSettings",
+    "EvaluationSettings",
+]
+
+Array = NDArray[np.float64]
+
+
+#: constraint names of Eq. 31
+CONSTRAINT_NAMES: tuple[str, ...] = ("g1", "g2", "g3", "g4", "g5", "g6", "g7")
+
+
+#: design variables of Eq. 19, in the order of the optimizer (files: degrees, metres)
+VARIABLE_NAMES: tuple[str, ...] = ("alpha1", "alpha2", "beta", "a", "R")
+
+
+GCI_MEASURES = ("mean", "area")
+
+
+@dataclass(frozen=True)
+class WorkspaceSettings:
+    """The workspace grid of Eq. 22 ([workspace]).
+
+    Attributes:
+        n_phi, n_tilt, n_sigma: grid points along azimuth, tilt, torsion (>= 1).
+        tilt_max: largest tilt [rad] (grid from 0 to tilt_max inclusive); file key ``tilt_max_deg``.
+        gci_measure: ``"mean"`` (Eq. 22's plain mean over the n1 n2 n3 points) or ``"area"``.
+    """
+
+    n_phi: int = 12
+    n_tilt: int = 10
+    n_sigma: int = 12
+    tilt_max: float = math.radians(45.0)
+    gci_measure: str = "mean"
+
+    def grid(self) -> Array:
+        """(n, 3) orientations (phi, tilt, sigma) [rad] (:func:`spm_pin.kinematics.workspace_grid`)."""
+        return workspace_grid(self.n_phi, self.n_tilt, self.n_sigma, self.tilt_max)
+
+
+@dataclass(frozen=True)
+class ConstraintSettings:
+    """Parameters of the constraints g1-g7 ([constraints]; paper Secs. 4.3, 5.2).
+
+    Attributes:
+        R0: g1 lower bound of R sin(alpha1) [m] (0.120).
+        gap_min: g2 smallest gap between sliding units [rad] (10 deg; file key ``gap_min_deg``).
+        min_inverse_condition: g4 lower bound of 1/kappa(J) (0.1).
+        T_max: g7 maximum continuous actuator torque [N m] (15).
+        external_moment: g7 moment on the platform along Eq. 30, base frame [N m] ((5, 5, 5)).
+        trajectory_samples: time samples per Eq. 30 trajectory over [0, 2 pi] s (>= 200 for the paper).
+        active: the constraints that count towards feasibility (default all seven).
+    """
+
+    R0: float = 0.120
+    gap_min: float = math.radians(10.0)
+    min_inverse_condition: float = 0.1
+    T_max: float = 15.0
+    external_moment: tuple[float, float, float] = (5.0, 5.0, 5.0)
+    trajectory_samples: int = 200
+    active: tuple[str, ...] = CONSTRAINT_NAMES
+
+
+@dataclass(frozen=True)
+class EvaluationSettings:
+    """Everything the evaluation needs besides the design: [workspace], [constraints], [stiffness]."""
+
+    workspace: WorkspaceSettings = field(default_factory=WorkspaceSettings)
+    constraints: ConstraintSettings = field(default_factory=ConstraintSettings)
+    stiffness: StiffnessSettings = field(default_factory=StiffnessSettings)

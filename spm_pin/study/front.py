@@ -1,0 +1,142 @@
+"""Analysis of a Pareto front: non-dominated filter, the paper's selected designs, Fig. 11 statistics and
+the two design families.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..evaluate.settings import VARIABLE_NAMES
+from .search import FAMILY_SPLIT_DEG
+
+__all__ = [
+    "non_dominated",
+    "SelectedDesign",
+    "select_designs",
+    "fig11_statistics",
+    "FAMILIES",
+    "family_mask",
+    "fig11_by_family",
+]
+
+
+def non_dominated(F: np.ndarray) -> np.ndarray:
+    """Indices of the non-dominated rows of ``F`` (n, m), minimization, in input order."""
+    F = np.asarray(F, dtype=float)
+    keep = []
+    for i in range(F.shape[0]):
+        dominated = np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
+        if not dominated:
+            keep.append(i)
+    return np.array(keep, dtype=int)
+
+
+@dataclass(frozen=True)
+class SelectedDesign:
+    """One selected Pareto design: ``id`` (ID-I, ID-II, ID-III), ``role`` and its row of the front."""
+
+    id: str
+    role: str
+    index: int
+
+
+def select_designs(F: np.ndarray) -> list[SelectedDesign]:
+    """ID-I (best MGCI), ID-II (knee), ID-III (lightest) of a front ``F`` (n, 2) = (mass, MGCI).
+
+    See the module docstring for the knee. A front of one or two designs has no knee (and one design is
+    both extremes): each design is selected once, under its first role.
+    """
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    if F.shape[0] == 0:
+        return []
+    i_mgci = int(np.lexsort((F[:, 0], F[:, 1]))[0])
+    i_mass = int(np.lexsort((F[:, 1], F[:, 0]))[0])
+    lo, hi = F.min(axis=0), F.max(axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    N = (F - lo) / span
+    if i_mgci == i_mass:
+        i_knee = i_mass
+    else:
+        p, q = N[i_mgci], N[i_mass]
+        d = q - p
+        dist = np.abs(d[0] * (N[:, 1] - p[1]) - d[1] * (N[:, 0] - p[0])) / np.hypot(d[0], d[1])
+        dist[[i_mgci, i_mass]] = -1.0
+        i_knee = int(np.argmax(dist)) if F.shape[0] > 2 else int(np.argmin(N.sum(axis=1)))
+    chosen = [
+        SelectedDesign("ID-I", "best MGCI (heaviest extreme)", i_mgci),
+        SelectedDesign("ID-II", "knee of the front", i_knee),
+        SelectedDesign("ID-III", "lightest extreme", i_mass),
+    ]
+    unique: list[SelectedDesign] = []
+    for sel in chosen:
+        if all(sel.index != u.index for u in unique):
+            unique.append(sel)
+    return unique
+
+
+def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
+    """The paper's Fig. 11 findings on a Pareto set: X (n, 5) deg/m, F (n, 2) = (mass, MGCI).
+
+    Returns the correlation matrix of (mass, MGCI, alpha1, alpha2, beta, a, R), the correlations the paper
+    comments on with the paper's sign, and the range of beta.
+    """
+    X = np.asarray(X, dtype=float).reshape(-1, 5)
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    names = ["mass", "mgci", *VARIABLE_NAMES]
+    data = np.column_stack([F, X])
+    out: dict[str, Any] = {"n_designs": int(X.shape[0]), "names": names}
+    if X.shape[0] == 0:
+        return out
+    out["beta_min_deg"], out["beta_max_deg"] = float(X[:, 2].min()), float(X[:, 2].max())
+    out["beta_mean_deg"] = float(X[:, 2].mean())
+    if X.shape[0] < 3:
+        return out
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = np.corrcoef(data, rowvar=False)
+    out["correlation"] = [[None if not math.isfinite(v) else float(v) for v in row] for row in corr]
+
+    def c(a: str, b: str) -> float | None:
+        v = corr[names.index(a), names.index(b)]
+        return float(v) if math.isfinite(v) else None
+
+    checks = {
+        "mass_mgci": (c("mass", "mgci"), -0.984, "strongly negative"),
+        "mass_alpha1": (c("mass", "alpha1"), None, "negative"),
+        "mass_alpha2": (c("mass", "alpha2"), None, "positive"),
+        "mass_R": (c("mass", "R"), None, "positive"),
+    }
+    out["paper_checks"] = {}
+    for key, (val, paper, expect) in checks.items():
+        sign_ok = None if val is None else (val < 0 if expect.endswith("negative") else val > 0)
+        out["paper_checks"][key] = {
+            "value": val,
+            "paper": paper if paper is not None else expect,
+            "same_sign_as_paper": sign_ok,
+        }
+    return out
+
+
+#: the two families of designs (spm_pin.problem.FamilySplitSearch); the paper's Fig. 11 is of the first
+FAMILIES = ("alpha1 <= 90", "alpha1 > 90")
+
+
+def family_mask(X: np.ndarray, family: str) -> np.ndarray:
+    """Rows of X (n, 5) [deg, m] in ``family`` (one of FAMILIES; a design at alpha1 = 90 deg, where the families
+    meet, counts as the first whichever search proposed it; a NaN alpha1 is in neither)."""
+    alpha1 = np.asarray(X, dtype=float).reshape(-1, 5)[:, 0]
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")
+    return alpha1 <= FAMILY_SPLIT_DEG if family == FAMILIES[0] else alpha1 > FAMILY_SPLIT_DEG
+
+
+def fig11_by_family(X: np.ndarray, F: np.ndarray) -> dict[str, dict[str, Any]]:
+    """:func:`fig11_statistics` of each family of the Pareto set apart (the paper's front is all of the first;
+    over a front of both, alpha1's correlations mix two opposite trends)."""
+    X = np.asarray(X, dtype=float).reshape(-1, 5)
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    masks = {label: family_mask(X, label) for label in FAMILIES}
+    return {label: fig11_statistics(X[m], F[m]) for label, m in masks.items()}

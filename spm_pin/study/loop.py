@@ -1,0 +1,113 @@
+"""The generation loop: ask the search, evaluate, tell, record the history, checkpoint."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pymoo.core.evaluator import Evaluator as PymooEvaluator
+from pymoo.indicators.hv import HV
+from pymoo.problems.static import StaticProblem
+
+from ..config.study import StudyConfig
+from ..errors import SpmError
+from ..evaluate.result import Evaluation
+from .backends import Backend
+from .checkpoint import HISTORY_COLUMNS, StudyState, write_checkpoint
+
+__all__ = ["front_objectives", "StudyInterrupted", "hypervolume", "ProgressFn", "run_generations"]
+
+
+class StudyInterrupted(SpmError):
+    """A study stopped before its last generation (Ctrl-C or ``--stop-after``); its checkpoint is written.
+
+    Attributes:
+        generation: the last completed generation; out: the results folder.
+    """
+
+    def __init__(self, generation: int, out: Path) -> None:
+        self.generation = generation
+        self.out = out
+        super().__init__(f"stopped after generation {generation}; resume with: spm-pin study resume {out}")
+
+
+def hypervolume(F: np.ndarray, reference: Sequence[float]) -> float:
+    """Hypervolume of the objective vectors ``F`` (n, 2) w.r.t. ``reference`` (points beyond it ignored)."""
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    ref = np.asarray(reference, dtype=float)
+    F = F[np.all(F < ref, axis=1)]
+    if F.shape[0] == 0:
+        return 0.0
+    return float(HV(ref_point=ref)(F))
+
+
+def front_objectives(algorithm: Any) -> np.ndarray:
+    """Objectives of the feasible non-dominated individuals of the current population."""
+    opt = algorithm.opt
+    if opt is None or len(opt) == 0:
+        return np.zeros((0, 2))
+    feas = opt.get("feas").astype(bool).ravel()
+    return np.asarray(opt.get("F"), dtype=float)[feas]
+
+
+def _history_rows(generation: int, X: np.ndarray, evals: list[Evaluation]) -> np.ndarray:
+    """History rows: the variables exactly as the optimizer proposed them (deg, m), then the results."""
+    rows = np.empty((len(evals), len(HISTORY_COLUMNS)))
+    for i, (x, e) in enumerate(zip(X, evals, strict=True)):
+        g = [np.nan if v is None else v for v in e.constraints]
+        rows[i] = [generation, i, *x, e.mass, e.mgci, *g, float(e.feasible)]
+    return rows
+
+
+ProgressFn = Callable[[StudyState, float], None]
+
+
+def run_generations(
+    state: StudyState,
+    config: StudyConfig,
+    backend: Backend,
+    out: Path,
+    progress: ProgressFn | None = None,
+    stop_after: int | None = None,
+) -> StudyState:
+    """Advance ``state`` to the last generation, writing the checkpoint after every generation.
+
+    Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint stays valid) or
+    once ``stop_after`` generations are complete.
+    """
+    algorithm = state.algorithm
+    pymoo_eval = PymooEvaluator()
+    t_start = time.perf_counter() - state.wall_time
+    try:
+        while algorithm.has_next():
+            if stop_after is not None and state.generation >= stop_after:
+                raise StudyInterrupted(state.generation, out)
+            pop = algorithm.ask()
+            if pop is None:  # pymoo ends a search whose mating yields no new distinct design: nothing more to do
+                state.complete = True
+                state.wall_time = time.perf_counter() - t_start
+                write_checkpoint(out, state)
+                if progress is not None:
+                    progress(state, state.wall_time)
+                break
+            X = np.asarray(pop.get("X"), dtype=float)
+            evals = backend.map(X)
+            F = np.array([[e.mass, e.mgci] for e in evals], dtype=float)
+            G = np.array([e.active_constraint_vector() for e in evals], dtype=float).reshape(len(evals), -1)
+            pymoo_eval.eval(StaticProblem(algorithm.problem, F=F, G=G), pop)
+            algorithm.tell(infills=pop)
+            state.generation += 1
+            state.history = np.concatenate([state.history, _history_rows(state.generation, X, evals)])
+            state.hv.append(hypervolume(front_objectives(algorithm), config.hv_reference))
+            state.feasible_fraction.append(float(np.mean([e.feasible for e in evals])) if evals else 0.0)
+            state.wall_time = time.perf_counter() - t_start
+            state.complete = not algorithm.has_next()
+            write_checkpoint(out, state)
+            if progress is not None:
+                progress(state, state.wall_time)
+    except KeyboardInterrupt:
+        raise StudyInterrupted(state.generation, out) from None
+    return state

@@ -1,0 +1,160 @@
+"""The study's search: NSGA-II with Table 3's parameters, or two NSGA-IIs split by design family."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.population import Population
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.util.optimum import filter_optimum
+
+from ..config.study import AlgorithmSettings, Bounds
+from .operators import FaceSampling, SpmMutation
+from .problem import SpmProblem
+
+__all__ = ["make_algorithm", "FAMILY_SPLIT_DEG", "FamilySplitSearch", "make_search"]
+
+
+def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
+    """NSGA-II with SBX (mating probability ``crossover_prob``, eta ``crossover_eta``, per-variable
+    probability ``crossover_var_prob``: Table 3) and polynomial mutation (eta ``mutation_eta``, per-variable
+    probability ``mutation_prob`` or 1 / n_var), replaced for a fraction ``difference_prob`` of the offspring
+    by a difference-vector step, then the alpha1 mirror (:class:`SpmMutation`, ``mirror_prob``); initial
+    population uniform in the bounds, ``beta_face_fraction`` of it with beta at its upper bound
+    (:class:`FaceSampling`); pymoo's elimination of duplicate offspring and Deb's constraint domination
+    (feasible first, then the summed violation). One population: the study's search is :func:`make_search`."""
+    return NSGA2(
+        pop_size=settings.population,
+        sampling=FaceSampling(settings.beta_face_fraction),
+        crossover=SBX(prob=settings.crossover_prob, eta=settings.crossover_eta, prob_var=settings.crossover_var_prob),
+        mutation=SpmMutation(
+            mirror_prob=settings.mirror_prob,
+            difference_prob=settings.difference_prob,
+            difference_scale=settings.difference_scale,
+            prob=1.0,
+            prob_var=settings.mutation_prob,
+            eta=settings.mutation_eta,
+        ),
+        eliminate_duplicates=True,
+    )
+
+
+#: alpha1 [deg] that separates the two families of designs (the intermediate joints R v_i on the guide's plane)
+FAMILY_SPLIT_DEG = 90.0
+
+
+class FamilySplitSearch:
+    """NSGA-II run as two sub-populations, one per family of designs: alpha1 below and above 90 deg.
+
+    The families are the two assemblies of the proximal links: v_i = [.., -cos(alpha1)] puts the
+    intermediate joints R v_i below the guide's plane for alpha1 < 90 deg and above it for alpha1 > 90 deg.
+    Each has its own part of the front (README, "Convergence"), and no small step leads from one family's
+    Pareto designs to the other's. One population from the start keeps whichever family its first feasible
+    designs came from: 3 runs in 10 settled in alpha1 > 90 deg and ended 7-9 % short of the reference
+    hypervolume. Here each family is searched by its own NSGA-II (the study's operators, half the population
+    each, the odd one to alpha1 < 90 deg, alpha1 bounded by its half of the range) and the study's front is
+    their non-dominated union. Every generation evaluates at most ``population`` designs, as one batch (fewer
+    only if pymoo ends a sub-population early: its mating yields no new distinct design; the other goes on).
+    Both halves include alpha1 = 90 deg, where the families meet (the intermediate joints on the guide's
+    plane), so a design clipped onto it may be proposed by either. If the alpha1 bounds do not straddle
+    90 deg, there is one family and one population (seeded as below, so not the same draws as
+    ``split_families = false``).
+
+    The object offers what the study uses of a pymoo algorithm: ``setup``, ``has_next``, ``ask``, ``tell``,
+    ``pop``, ``opt``, ``problem``; it pickles with its sub-algorithms (and their random generators) for the
+    checkpoints. Seeds of the sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)`` for k
+    sub-populations.
+    """
+
+    def __init__(self, settings: AlgorithmSettings) -> None:
+        self.settings = settings
+        self.islands: list[NSGA2] = []
+        self.problem: Any = None
+        self._sizes: list[int] = []
+        self._ended: set[int] = set()  # sub-populations that pymoo has ended early (ask() gave None)
+
+    def setup(self, problem: SpmProblem, seed: int, termination: Any, verbose: bool = False) -> FamilySplitSearch:
+        """Split ``problem``'s alpha1 range at 90 deg and set up one NSGA-II per part."""
+        self.problem = problem
+        xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+        n = self.settings.population
+        if xl[0] < FAMILY_SPLIT_DEG < xu[0]:
+            parts = [(xl[0], FAMILY_SPLIT_DEG, n - n // 2), (FAMILY_SPLIT_DEG, xu[0], n // 2)]
+        else:
+            parts = [(xl[0], xu[0], n)]
+        if self.settings.mirror_prob > 0.0 and len(parts) > 1:
+            raise ValueError(
+                "mirror_prob must be 0 with two families (each has its own population), "
+                f"got {self.settings.mirror_prob}"
+            )
+        if min(size for _, _, size in parts) < 4:
+            raise ValueError(f"population {n} is too small: each of the {len(parts)} families needs >= 4")
+        seeds = np.random.SeedSequence(seed).generate_state(len(parts))
+        self.islands = []
+        for (lo, hi, size), sub_seed in zip(parts, seeds, strict=True):
+            bounds = Bounds(tuple(map(float, np.r_[lo, xl[1:]])), tuple(map(float, np.r_[hi, xu[1:]])))
+            island = make_algorithm(replace(self.settings, population=size))
+            island.setup(
+                SpmProblem(bounds, problem.n_ieq_constr),
+                seed=int(sub_seed),
+                termination=copy.deepcopy(termination),  # each its own: one family may end before the other
+                verbose=verbose,
+            )
+            self.islands.append(island)
+        self._ended = set()
+        return self
+
+    def has_next(self) -> bool:
+        """Whether another generation is due (for any sub-population)."""
+        return any(a.has_next() and k not in self._ended for k, a in enumerate(self.islands))
+
+    def ask(self) -> Population | None:
+        """The offspring of every sub-population, concatenated (lower family first).
+
+        A sub-population that has ended (pymoo ends one whose mating cannot produce a new, distinct design)
+        contributes nothing; ``None`` once all have ended."""
+        parts: list[Population | None] = []
+        for k, a in enumerate(self.islands):
+            part = a.ask() if a.has_next() and k not in self._ended else None
+            if part is None or len(part) == 0:
+                self._ended.add(k)
+            parts.append(part)
+        self._sizes = [0 if p is None else len(p) for p in parts]
+        given = [p for p in parts if p is not None and len(p) > 0]
+        if not given:
+            return None
+        return given[0] if len(given) == 1 else Population.merge(*given)
+
+    def tell(self, infills: Population) -> None:
+        """Hand each sub-population its evaluated offspring back."""
+        if sum(self._sizes) != len(infills):
+            raise RuntimeError(f"tell() got {len(infills)} individuals, ask() gave {sum(self._sizes)}")
+        start = 0
+        for algorithm, size in zip(self.islands, self._sizes, strict=True):
+            if size:
+                algorithm.tell(infills=infills[start : start + size])
+            start += size
+
+    @property
+    def pop(self) -> Population | None:
+        """The current populations, concatenated (lower family first)."""
+        pops = [a.pop for a in self.islands]
+        if not pops or any(p is None for p in pops):
+            return None
+        return pops[0] if len(pops) == 1 else Population.merge(*pops)
+
+    @property
+    def opt(self) -> Population | None:
+        """The non-dominated feasible designs of the union of the sub-populations (or the least infeasible)."""
+        pop = self.pop
+        return None if pop is None else filter_optimum(pop, least_infeasible=True)
+
+
+def make_search(settings: AlgorithmSettings) -> NSGA2 | FamilySplitSearch:
+    """The study's search: :class:`FamilySplitSearch` if ``settings.split_families``, else one NSGA-II
+    (:func:`make_algorithm`). Call ``setup(problem, seed=..., termination=("n_gen", generations))`` on it."""
+    return FamilySplitSearch(settings) if settings.split_families else make_algorithm(settings)
