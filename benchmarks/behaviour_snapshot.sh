@@ -3,7 +3,8 @@
 #   bash benchmarks/behaviour_snapshot.sh /tmp/before   (on the old commit)
 #   bash benchmarks/behaviour_snapshot.sh /tmp/after    (on the new one)
 #   diff -r /tmp/before /tmp/after
-# Timing-dependent fields (elapsed seconds, dates, versions) are dropped before the comparison.
+# Timing-dependent fields (elapsed seconds, dates, versions) and the URDF's comments are dropped before the
+# comparison.
 set -euo pipefail
 out=${1:?usage: behaviour_snapshot.sh DIR}
 SPM=${SPM:-spm-pin}
@@ -21,7 +22,11 @@ mkdir -p "$out/compare"
 cp "$out/quick/pareto.csv" "$out/quick/history.csv" "$out/compare/"
 cp "$out"/evaluate-*.json "$out"/stiffness-id-i.json "$out"/kinematics-id-i.json "$out/compare/"
 cp "$out/validation/trajectory.csv" "$out/compare/validation-trajectory.csv"
-grep -v -E 'generated|version|date' "$out/id-i.urdf" > "$out/compare/id-i.urdf"
+python3 - "$out/id-i.urdf" "$out/compare/id-i.urdf" <<'PY'
+import re, sys
+text = open(sys.argv[1], encoding="utf-8").read()
+open(sys.argv[2], "w", encoding="utf-8").write(re.sub(r"<!--.*?-->", "", text, flags=re.S))  # comments are not behaviour
+PY
 python3 - "$out" <<'PY'
 import json, sys, pathlib
 out = pathlib.Path(sys.argv[1])

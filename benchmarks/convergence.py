@@ -1,7 +1,9 @@
-"""Convergence of the study's search at the paper's budget (40 x 200) against a reference front from 5x longer runs.
+"""Convergence of the study's search at the paper's budget (40 x 200) against a reference front from 5x longer
+runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
-                                               [--out benchmarks/convergence.json] [--also-reference FILE.json]
+                                               [--out benchmarks/convergence.json]
+                                               [--also-reference FILE.json]
 
 For every seed s = 1..seeds, one run of ``factor`` times the config's generations (40 x 1000) with the
 config's algorithm settings; the feasible front of the population after the config's generations
@@ -40,7 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _front_variables(algorithm) -> np.ndarray:
-    """Design variables (deg, m) of the feasible non-dominated individuals, in the order of _front_objectives."""
+    """Design variables (deg, m) of the feasible non-dominated individuals, in front_objectives' order."""
     opt = algorithm.opt
     feas = opt.get("feas").astype(bool).ravel()
     return np.asarray(opt.get("X"), dtype=float)[feas]

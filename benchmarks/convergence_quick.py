@@ -1,7 +1,8 @@
 """Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
 
     .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--first-seed 1] [--jobs 2] [--config PATH]
-                                                     [--reference benchmarks/convergence.json] [--out FILE.json]
+                                                     [--reference benchmarks/convergence.json] [--out
+                                                     FILE.json]
 
 Runs seeds first-seed .. first-seed + seeds - 1 of the config's study (``jobs`` runs at a time, each
 evaluated in-process) and prints each run's hypervolume, its ratio to the reference HV of ``--reference``
@@ -49,7 +50,8 @@ def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, in
     opt = state.algorithm.opt
     X = np.asarray(opt.get("X"), dtype=float)[opt.get("feas").astype(bool).ravel()]
     upper = float(np.mean(X[:, 0] > 90.0)) if len(X) else float("nan")
-    # the front's alpha1 mirrors (alpha1 -> lower + upper - alpha1): how many cannot reach the workspace (g3 > 0)
+    # the front's alpha1 mirrors (alpha1 -> lower + upper - alpha1): how many cannot reach the workspace (g3 >
+    # 0)
     ev = Evaluator(cfg.evaluation, cfg.template)
     lo, hi = cfg.bounds.lower[0], cfg.bounds.upper[0]
     mirrors = [ev.evaluate_variables([lo + hi - x[0], *x[1:]]) for x in X]

@@ -2,7 +2,7 @@
 
 Angles are stored in radians and lengths in metres; files and the CLI use degrees (see
 :func:`Design.from_degrees`). All mass properties are resolved into :class:`BodyMass` values
-(mass, centre of mass and inertia about it, in the body frames of DESIGN.md section 2) by
+(mass, centre of mass and inertia about it, in the body frames of docs/conventions.md, 'Body frames') by
 :func:`spm_pin.inertia.mass_properties`.
 """
 
@@ -58,8 +58,8 @@ class BodyMass:
 
     Attributes:
         mass: [kg], > 0.
-        inertia: principal moments [kg m^2] about the COM in the body frame of DESIGN.md section 2,
-            or ``None`` to derive them from the body's geometry (a thin circular arc for a link).
+        inertia: principal moments [kg m^2] about the COM in the body frame (docs/conventions.md,
+            'Body frames'), or ``None`` to derive them from the body's geometry (a thin arc for a link).
     """
 
     mass: float

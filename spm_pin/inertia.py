@@ -1,6 +1,6 @@
 """Mass properties of the SPM bodies (paper Appendix A, Eq. 20) and the derived mass model (Sec. 5.2).
 
-Body frames (DESIGN.md section 2), all with origin at O:
+Body frames (docs/conventions.md, 'Body frames'), all with origin at O:
 - platform: the columns of Q; COM at R cos(beta) on its z axis;
 - distal link: e_x = bisector of v and w, e_z = v x w / |v x w|, e_y = e_z x e_x (the right-handed
   form of Eq. 16); COM at xbar_2 e_x;
@@ -71,7 +71,7 @@ class MassProperties:
     """Mass properties of the three body types of a design (all legs are identical).
 
     Attributes:
-        platform, distal, slider: the bodies, in their DESIGN.md frames.
+        platform, distal, slider: the bodies, in their body frames.
     """
 
     platform: BodyInertia
@@ -115,7 +115,7 @@ def arc_inertia_com(mass: float, R: float, alpha: float, a: float = 0.0) -> Arra
 
     Thin arc (a = 0): Ixx = m R^2 (1 - sin(alpha)/alpha)/2 (A.4a), Iyy = m R^2 (1 + sin(alpha)/alpha)/2
     - m xbar^2 (A.4b), Izz = m R^2 - m xbar^2 = Ixx + Iyy. The paper's A.4c prints half of Izz
-    (erratum, DESIGN.md section 2). a > 0 adds the exact terms of the square section.
+    (erratum: docs/model.md, 'Errata in the paper'). a > 0 adds the exact terms of the square section.
     """
     r1, r2, z2 = _section_moments(R, a)
     sinc = math.sin(alpha) / alpha
@@ -145,7 +145,7 @@ def arc_inertia_about_end_axis(mass: float, R: float, alpha: float) -> float:
 
 def platform_plate(design: Design) -> BodyInertia:
     """Equilateral triangular steel plate of circumradius R sin(beta) and the model's thickness,
-    its plane at R cos(beta) along the platform z axis (derived model, DESIGN.md section 2)."""
+    its plane at R cos(beta) along the platform z axis (docs/model.md, 'Derived model')."""
     r = design.R * math.sin(design.beta)
     t = design.mass.platform_thickness
     m = design.material.density * (3.0 * math.sqrt(3.0) / 4.0) * r * r * t
@@ -162,7 +162,7 @@ def _explicit(body: BodyMass, com: Array, fallback: Array) -> BodyInertia:
 def mass_properties(design: Design) -> MassProperties:
     """The bodies' mass properties of a design, from its explicit values or the derived model.
 
-    Derived model (paper Sec. 5.2, DESIGN.md section 2): steel distal link of square section a;
+    Derived model (paper Sec. 5.2; docs/model.md, 'Derived model'): steel distal link of square section a;
     sliding unit lumped at R v_i (or ``sliding_unit.radius`` along v_i) with an isotropic inertia
     of the given radius of gyration; triangular plate platform (:func:`platform_plate`).
     Explicit model (e.g. paper Table 2): the given masses and principal inertias; a body given

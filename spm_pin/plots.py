@@ -107,9 +107,9 @@ def scatter_matrix_plot(
 
     data: (n, k) columns named ``names`` (e.g. mass, MGCI and the five design variables). groups: optional
     (label, row mask) pairs (the families of designs). When at least two groups have rows, the points are
-    coloured by group (rows in no group in grey) and below the diagonal each such group's correlation is written
-    under that of all the points; otherwise the plot is as without groups. Correlations need >= 3 points ("n/a"
-    below that, as in :func:`spm_pin.results.fig11_statistics`).
+    coloured by group (rows in no group in grey) and below the diagonal each such group's correlation is
+    written under that of all the points; otherwise the plot is as without groups. Correlations need >= 3
+    points ("n/a" below that, as in :func:`spm_pin.study.fig11_statistics`).
     """
     data = np.asarray(data, dtype=float)
     n, k = data.shape

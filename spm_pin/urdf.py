@@ -1,13 +1,15 @@
 """Design -> URDF text, by rendering ``urdf_templates/spm.urdf.xacro`` in-process with the xacro API.
 
-The kinematic tree, link and joint names and frames are those of CONVENTIONS-internal.md (the same as
-the programmatic Pinocchio model): 9 revolute joints ``leg{i}_theta``, ``leg{i}_psi``, ``leg{i}_xi``
-(nq = nv = 9 in Pinocchio), links ``base``, ``leg{i}_slider``, ``leg{i}_distal``, ``platform``,
-``leg{2,3}_stub`` (negligible inertia, see :data:`STUB_MASS`), and the loop-closure frames ``closure{i}_platform`` / ``closure{i}_stub``
-(links without inertial on fixed joints ``closure{i}_platform_joint`` / ``closure{i}_stub_joint``).
+The kinematic tree, link and joint names and frames are those of docs/conventions.md, 'The kinematic tree and
+the loop cut' (the same as the programmatic Pinocchio model): 9 revolute joints ``leg{i}_theta``,
+``leg{i}_psi``, ``leg{i}_xi`` (nq = nv = 9 in Pinocchio), links ``base``, ``leg{i}_slider``,
+``leg{i}_distal``, ``platform``, ``leg{2,3}_stub`` (negligible inertia, see :data:`STUB_MASS`), and the
+loop-closure frames ``closure{i}_platform`` / ``closure{i}_stub`` (links without inertial on fixed joints
+``closure{i}_platform_joint`` / ``closure{i}_stub_joint``).
 
-Inertials are placed at each body's COM with the orientation of its DESIGN.md body frame and the full
-inertia tensor about the COM in that frame (from :func:`spm_pin.inertia.mass_properties`).
+Inertials are placed at each body's COM with the orientation of its body frame (docs/conventions.md, 'Body
+frames') and the full inertia tensor about the COM in that frame (from
+:func:`spm_pin.inertia.mass_properties`).
 
 Rendering takes a few tens of milliseconds (see :func:`urdf_string`); the xacro module keeps global
 state, so rendering is serialized with a lock.
@@ -15,6 +17,7 @@ state, so rendering is serialized with a lock.
 
 from __future__ import annotations
 
+import importlib.resources
 import math
 import threading
 import xml.dom.minidom
@@ -39,8 +42,8 @@ __all__ = [
     "export_urdf",
 ]
 
-#: the xacro template
-TEMPLATE_PATH: Path = Path(__file__).resolve().parent / "urdf_templates" / "spm.urdf.xacro"
+#: the xacro template: package data of ``spm_pin.urdf_templates`` (the top-level folder ``urdf_templates/``)
+TEMPLATE_PATH: Path = Path(str(importlib.resources.files("spm_pin.urdf_templates").joinpath("spm.urdf.xacro")))
 
 
 _LOCK = threading.Lock()

@@ -2,19 +2,19 @@
 <!--
   Coaxial (unlimited-roll) spherical parallel manipulator, Wu, Caro, Bai, Kepler 2014.
 
-  Kinematic tree and frames: CONVENTIONS-internal.md (identical to the programmatic Pinocchio model):
+  Kinematic tree and frames: docs/conventions.md, 'The kinematic tree and the loop cut' (identical to the programmatic Pinocchio model):
     base -(leg{i}_theta)- leg{i}_slider -(leg{i}_psi)- leg{i}_distal -(leg{i}_xi)- platform (i = 1)
                                                                                  / leg{i}_stub (i = 2, 3, negligible inertia)
     closure{i}_platform (on platform) and closure{i}_stub (on leg{i}_stub), i = 2, 3: loop-closure frames.
   All joint axes pass through O, the origin of every link frame.
 
-  Instantiate by hand (defaults: design ID-I with its derived mass model, DESIGN.md section 2):
+  Instantiate by hand (defaults: design ID-I with its derived mass model, docs/model.md):
     xacro spm.urdf.xacro alpha1:=47.2 alpha2:=91.7 beta:=88.4 a:=0.012 R:=0.1659 > spm.urdf
   The mass arguments are NOT recomputed from the geometry: when changing the geometry by hand, pass the
   masses too (`spm-pin urdf export` does, from spm_pin.inertia.mass_properties).
 
   Units: angles in degrees (alpha1, alpha2, beta), everything else SI (m, kg, kg m^2, rad).
-  Body frames of the inertias (DESIGN.md section 2, CONVENTIONS-internal.md):
+  Body frames of the inertias (docs/conventions.md, 'Body frames'):
     platform: the platform link frame; COM at (0, 0, R cos beta).
     distal:   e_x = (0, sin E, cos E), e_y = (0, -cos E, sin E), e_z = (1, 0, 0) in its link frame, E = pi - a1 - a2/2;
               COM at distal_com e_x.

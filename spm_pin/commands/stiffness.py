@@ -25,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def grid_from_config(cfg: Mapping[str, Any]) -> np.ndarray:
-    """The workspace grid (n, 3) [rad] of a config's [workspace] table (default 12 x 10 x 12, tilt <= 45 deg)."""
+    """The workspace grid (n, 3) [rad] of a config's [workspace] table (default 12 x 10 x 12, tilt <= 45)."""
     return workspace_settings(section(cfg, "workspace")).grid()
 
 

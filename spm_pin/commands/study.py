@@ -1,10 +1,10 @@
 """``spm-pin study run CONFIG`` / ``spm-pin study resume DIR``: NSGA-II design studies (Eq. 31).
 
 ``run`` validates the whole config before creating anything, refuses an existing non-empty results folder,
-writes ``config.toml`` (the config as run, CLI overrides applied) and a checkpoint after every generation,
-and finally the results (see :mod:`spm_pin.results`). Ctrl-C (or SIGTERM) stops after the last completed
-generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume`` continues to exactly the result of an
-uninterrupted run.
+writes ``config.toml`` (the config as run, CLI overrides applied) and a checkpoint after every generation, and
+finally the results (see :mod:`spm_pin.report`). Ctrl-C (or SIGTERM) stops after the last completed
+generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume`` continues to
+exactly the result of an uninterrupted run.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The study's sections: [study] (with [study.bounds]), [algorithm], [parallel], [outputs], [visualization]."""
+"""The study's sections: [study] and [study.bounds], [algorithm], [parallel], [outputs], [visualization]."""
 
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ class Bounds:
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], where: str = "study.bounds") -> Bounds:
-        """Parse ``[study.bounds]``: each variable ``[lower, upper]`` with lower < upper, within hard limits."""
+        """Parse ``[study.bounds]``: per variable ``[lower, upper]``, lower < upper, within hard limits."""
         if not isinstance(table, Mapping):
             raise ConfigError(where, "must be a table of [lower, upper] pairs")
         check_keys(table, VARIABLE_NAMES, where)

@@ -225,7 +225,7 @@ def replay_forward(
     ``trajectory``, driven by its inverse-dynamics torques ``torques.tau`` (linearly interpolated in time)
     and the external moment, optionally with a PD on the inputs tracking the prescribed inputs.
 
-    DESIGN.md 3b: replaying the torques open loop is unstable over long horizons (the constant moment acts
+    Replaying the torques open loop is unstable over long horizons (the constant moment acts
     as a negative stiffness), so compare on short horizons or with a small PD whose share is reported.
 
     Args:

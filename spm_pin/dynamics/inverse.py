@@ -34,7 +34,8 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-#: gravity [m/s^2], along -z (DESIGN.md section 1); Pinocchio's default model.gravity
+#: gravity [m/s^2], along -z (docs/conventions.md, 'Base frame and gravity'); Pinocchio's default
+#: model.gravity
 GRAVITY = 9.81
 
 

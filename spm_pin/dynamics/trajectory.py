@@ -12,8 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..errors import UnreachableError
-from ..kinematics.ik import inverse_kinematics, v_axes, w_axes
+from ..kinematics.ik import inverse_kinematics, require_reachable, v_axes, w_axes
 from ..kinematics.jacobians import jacobians
 from ..kinematics.orientation import orientation_angles, orientation_matrix, rate_map, rate_map_dot
 from ..kinematics.rates import closure_bias, input_rates, leg_rates_given_inputs
@@ -90,10 +89,7 @@ def eq30_trajectory(design: Design, which: int, n_samples: int = 200, t: ArrayLi
     ang, rate, acc = eq30_orientation(which, times)
     Q = orientation_matrix(ang[:, 0], ang[:, 1], ang[:, 2])
     ik = inverse_kinematics(design, Q)
-    if not np.all(ik.reachable):
-        k = int(np.argmin(ik.reachable))
-        leg = int(np.argmax(ik.excess[k] > 0.0))
-        raise UnreachableError(np.degrees(ang[k]), leg + 1, float(ik.excess[k, leg]))
+    require_reachable(ik, ang)
     Phi = rate_map(ang[:, 0], ang[:, 1])
     omega = np.einsum("nij,nj->ni", Phi, rate)  # Eq. 9
     Phi_dot = rate_map_dot(ang[:, 0], ang[:, 1], rate[:, 0], rate[:, 1])

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from ..design import Design
 from ..errors import SingularityError
 from ..kinematics.ik import solve_ik, v_axes, w_axes
-from ..kinematics.jacobians import jacobians
+from ..kinematics.jacobians import jacobians, normalized_det_a
 from ..kinematics.orientation import orientation_matrix
 from ..kinematics.tracking import serial_events, track_forward
 from .inverse import TorqueResult, cached_model, inverse_dynamics
@@ -111,6 +111,6 @@ def validation_motion(design: Design, settings: SimulationSettings) -> Validatio
     spm = cached_model(design)
     torques = inverse_dynamics(spm, traj, settings.external_moment)
     v, w = v_axes(design, path), w_axes(design, Q)
-    A, b = jacobians(v, w)
-    det_a = np.linalg.det(A / np.linalg.norm(A, axis=-1, keepdims=True))
+    _, b = jacobians(v, w)
+    det_a = normalized_det_a(v, w)
     return ValidationResult(traj, torques, events, parallel, b, det_a)

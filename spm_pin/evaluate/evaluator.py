@@ -265,7 +265,7 @@ class Evaluator:
 
 
 def trajectory_torques_1thread(design: Design, which: int, n_samples: int, external_moment: Sequence[float]) -> Any:
-    """:func:`spm_pin.dynamics.trajectory_torques` on one thread (the evaluation runs one process per core)."""
+    """:func:`spm_pin.dynamics.trajectory_torques` on one thread (the study runs one process per core)."""
     return trajectory_torques(design, which, n_samples, external_moment, num_threads=1)
 
 

@@ -17,6 +17,7 @@ from ..errors import UnreachableError
 from .orientation import orientation_matrix, workspace_grid
 
 __all__ = [
+    "require_reachable",
     "ETA",
     "U_AXES",
     "w_star",
@@ -89,7 +90,7 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
     With v_i from Eq. 3, v_i . w_i = s1 rho_i cos(theta_i - eta_i - mu_i) - c1 w_iz, where
     rho_i, mu_i are the polar coordinates of (w_ix, w_iy) measured from +y. The root
     theta_i = eta_i + mu_i - m_i acos(c) gives b_i = m_i s1 rho_i sqrt(1 - c^2), so the working mode
-    m_i = +1 selects b_i > 0 (DESIGN.md section 1).
+    m_i = +1 selects b_i > 0 (docs/conventions.md, 'Legs and working modes').
 
     Args:
         design: the design.
@@ -126,11 +127,21 @@ def solve_ik(design: Design, orientation: ArrayLike) -> Array:
     ori = np.asarray(orientation, dtype=float)
     flat = ori.reshape(-1, 3)
     ik = inverse_kinematics(design, orientation_matrix(flat[:, 0], flat[:, 1], flat[:, 2]))
-    if not np.all(ik.reachable):
-        k = int(np.argmin(ik.reachable))
-        leg = int(np.argmax(ik.excess[k] > 0.0))
-        raise UnreachableError(np.degrees(flat[k]), leg + 1, float(ik.excess[k, leg]))
+    require_reachable(ik, flat)
     return ik.theta_in.reshape(ori.shape)
+
+
+def require_reachable(ik: IKResult, orientations_rad: ArrayLike) -> None:
+    """Raise :class:`UnreachableError` naming the first orientation of ``ik`` where a leg cannot close.
+
+    orientations_rad: (n, 3) (phi, tilt, sigma) [rad] of the n orientations ``ik`` was computed for.
+    """
+    if np.all(ik.reachable):
+        return
+    k = int(np.argmin(ik.reachable))
+    leg = int(np.argmax(ik.excess[k] > 0.0))
+    ori = np.asarray(orientations_rad, dtype=float).reshape(-1, 3)
+    raise UnreachableError(np.degrees(ori[k]), leg + 1, float(ik.excess[k, leg]))
 
 
 def guide_azimuths(theta_in: Array) -> Array:

@@ -9,7 +9,6 @@ import math
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -143,6 +142,7 @@ def rot_z_batch(angle: Array) -> Array:
 
 def rodrigues_batch(axis: Array, angle: Array) -> Array:
     """Rot(axis, angle) for a fixed unit axis (3,) and angles (...) -> (..., 3, 3)."""
-    K = pin.skew(axis)
+    x, y, z = (float(c) for c in axis)
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])  # skew(axis)
     K2 = K @ K
     return np.eye(3) + np.sin(angle)[..., None, None] * K + (1.0 - np.cos(angle))[..., None, None] * K2

@@ -29,10 +29,10 @@ Array = NDArray[Any]
 def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array) -> Array:
     """Joint rates [theta_dot, psi_dot, xi_dot] of each leg from the platform and input rates.
 
-    Solves psi_dot v + xi_dot w = omega - theta_dot u (Eq. 13) with a = v x w:
-    psi_dot = ((r x w) . a) / |a|^2, xi_dot = ((v x r) . a) / |a|^2, r = omega - theta_dot u. Unlike
-    :func:`spm_pin.kinematics.leg_joint_rates` this stays finite at a serial singularity (b_i = 0).
-    v, w: (n, 3, 3); omega: (n, 3) [rad/s]; theta_dot: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
+    Solves psi_dot v + xi_dot w = omega - theta_dot u (Eq. 13) with a = v x w: psi_dot = ((r x w) . a) /
+    |a|^2, xi_dot = ((v x r) . a) / |a|^2, r = omega - theta_dot u. Unlike solving the 3 x 3 system of Eq. 13
+    for all three rates, this stays finite at a serial singularity (b_i = 0). v, w: (n, 3, 3); omega: (n, 3)
+    [rad/s]; theta_dot: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
     """
     r = omega[:, None, :] - theta_dot[..., None] * U_AXES
     a = np.cross(v, w)

@@ -14,9 +14,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
 from ..kinematics.ik import ETA, v_axes, w_axes
-from ..kinematics.orientation import rodrigues_batch, rot_x, rot_z, rot_z_batch
+from ..kinematics.orientation import rot_z
 from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
-from .tree import JOINT_KINDS, LegGeometry, TreeParameters, joint_name, stub_inertia
+from .tree import JOINT_KINDS, TreeParameters, joint_angles, joint_name, stub_inertia
 
 __all__ = ["DEFAULT_BAUMGARTE", "DEFAULT_PROXIMAL", "ClosureResidual", "closure_residual", "SpmModel"]
 
@@ -262,7 +262,7 @@ class SpmModel:
         self._refresh_datas()
 
     def pool(self, size: int = 2) -> pin.ModelPool:
-        """A ``pin.ModelPool`` of the current model (rebuilt after :meth:`update`), at least ``size`` datas."""
+        """A ``pin.ModelPool`` of the model (rebuilt after :meth:`update`) with at least ``size`` datas."""
         if self._pool is None or self._pool.size() < size:
             self._pool = pin.ModelPool(self.model, size)
         return self._pool
@@ -278,36 +278,8 @@ class SpmModel:
         return out
 
     def joint_angles(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
-        """Joint angles [theta_i, psi_i, xi_i] per leg of the assembled mechanism (CONVENTIONS-internal.md).
-
-        psi_i = signed angle about v0 from w_ref to Rz(theta_i - eta_i) w_i;
-        Rot(w*, xi_i) = Rx(-eps) D_i^T Q Rz(eta_i), D_i = Rz(eta_i - theta_i) Rot(v0, psi_i).
-        Q: (n, 3, 3); theta_in: (n, 3) [rad] -> (n, 3 legs, 3 joints) [rad].
-        """
-        Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
-        th = np.asarray(theta_in, dtype=float).reshape(-1, 3)
-        p = LegGeometry(self.design)
-        w = w_axes(self.design, Q)  # (n, leg, xyz)
-        S = rot_z_batch(ETA - th)  # slider frames (n, leg, 3, 3)
-        w_loc = np.einsum("nlji,nlj->nli", S, w)  # S^T w
-        v0, w_ref = p.v0, p.w_ref
-        cross = np.cross(w_ref, w_loc)
-        num = cross @ v0
-        den = w_loc @ w_ref - (v0 @ w_ref) * (w_loc @ v0)
-        psi = np.arctan2(num, den)
-        D = S @ rodrigues_batch(v0, psi)  # distal frames
-        Rz_eta = rot_z_batch(ETA)
-        Rxi = rot_x(-p.eps) @ np.swapaxes(D, -1, -2) @ Q[:, None] @ Rz_eta  # (n, leg, 3, 3)
-        vee = 0.5 * np.stack(
-            [
-                Rxi[..., 2, 1] - Rxi[..., 1, 2],
-                Rxi[..., 0, 2] - Rxi[..., 2, 0],
-                Rxi[..., 1, 0] - Rxi[..., 0, 1],
-            ],
-            axis=-1,
-        )
-        xi = np.arctan2(vee @ p.w_leg, 0.5 * (np.trace(Rxi, axis1=-2, axis2=-1) - 1.0))
-        return np.stack([th, psi, xi], axis=-1)
+        """Joint angles (n, 3 legs, 3 joints) [rad] of states (:func:`spm_pin.model.joint_angles`)."""
+        return joint_angles(self.design, Q, theta_in)
 
     def configuration(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
         """Pinocchio configurations of mechanism states. Q: (n, 3, 3); theta_in: (n, 3) [rad] -> (n, nq)."""
@@ -357,7 +329,7 @@ class SpmModel:
         return G
 
     def state_from_q(self, q: ArrayLike) -> tuple[Array, Array]:
-        """Platform orientation Q (3, 3) and inputs theta_in (3,) of one Pinocchio configuration (leg 1 FK)."""
+        """Platform orientation Q (3, 3) and inputs theta_in (3,) of a configuration q (leg 1's FK)."""
         q = np.asarray(q, dtype=float)
         pin.framesForwardKinematics(self.model, self.data, q)
         return self.data.oMf[self.platform_frame].rotation.copy(), q[self.idx_q[:, 0]].copy()
@@ -383,12 +355,13 @@ class SpmModel:
         tau: ArrayLike,
         proximal: tuple[float, float, int] = DEFAULT_PROXIMAL,
     ) -> Array:
-        """Closed-loop joint accelerations (nv,) [rad/s^2] for joint torques tau (nv,) (``constraintDynamics``).
+        """Closed-loop joint accelerations (nv,) [rad/s^2] for joint torques tau (nv,)
+        (``constraintDynamics``).
 
-        The closure rows are redundant, so the proximal settings need mu > 0 (DESIGN.md section 3); the
-        Baumgarte gains of :meth:`set_baumgarte` stabilise the drift. Runs on :attr:`fd_model` (platform
-        inertia split over the platform and the two stubs, see :meth:`_refresh_datas`); multipliers in
-        ``self.fd_data.lambda_c``.
+        The closure rows are redundant, so the proximal settings need mu > 0 (docs/model.md, 'Forward
+        dynamics'); the Baumgarte gains of :meth:`set_baumgarte` stabilise the drift. Runs on :attr:`fd_model`
+        (platform inertia split over the platform and the two stubs, see :meth:`_refresh_datas`); multipliers
+        in ``self.fd_data.lambda_c``.
         """
         prox = pin.ProximalSettings(proximal[0], proximal[1], int(proximal[2]))
         return pin.constraintDynamics(

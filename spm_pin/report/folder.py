@@ -47,7 +47,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
     """Write pareto.csv, history.csv, the pictures, designs/<id>/ and finally summary.json into ``out``.
 
     ``state`` is a finished :class:`spm_pin.study.StudyState`, ``config`` its
-    :class:`spm_pin.problem.StudyConfig`. Returns the summary.
+    :class:`spm_pin.config.StudyConfig`. Returns the summary.
     """
     import dataclasses
     import platform

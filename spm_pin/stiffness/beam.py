@@ -32,7 +32,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-#: Saint-Venant torsion constant of a square section, J = 0.1406 a^4 (DESIGN.md section 4)
+#: Saint-Venant torsion constant of a square section, J = 0.1406 a^4 (docs/model.md, 'Stiffness model')
 TORSION_FACTOR = 0.1406
 
 

@@ -16,7 +16,7 @@ MOMENT_SETS = ("box", "axes")
 
 @dataclass(frozen=True)
 class StiffnessSettings:
-    """Stiffness and strength-constraint settings (paper Sec. 5.2; DESIGN.md section 4).
+    """Stiffness and strength-constraint settings (paper Sec. 5.2; docs/model.md, 'Stiffness model').
 
     Attributes:
         actuator_stiffness: K_act [N m/rad], > 0; ``math.inf`` for rigid actuators.

@@ -13,8 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..errors import ConfigError, UnreachableError
-from ..kinematics.ik import U_AXES, inverse_kinematics
+from ..errors import ConfigError
+from ..kinematics.ik import U_AXES, inverse_kinematics, require_reachable
 from ..kinematics.orientation import orientation_matrix
 from .beam import arc_compliance, link_frames
 from .settings import StiffnessSettings
@@ -113,10 +113,8 @@ def _mechanism_stiffness(design: Design, settings: StiffnessSettings, v: Array, 
 def _ik(design: Design, orientations_rad: ArrayLike, check_reachable: bool) -> tuple[Array, Array, Array]:
     ori = np.asarray(orientations_rad, dtype=float).reshape(-1, 3)
     ik = inverse_kinematics(design, orientation_matrix(ori[:, 0], ori[:, 1], ori[:, 2]))
-    if check_reachable and not np.all(ik.reachable):
-        k = int(np.argmin(ik.reachable))
-        leg = int(np.argmax(ik.excess[k] > 0.0))
-        raise UnreachableError(np.degrees(ori[k]), leg + 1, float(ik.excess[k, leg]))
+    if check_reachable:
+        require_reachable(ik, ori)
     return ik.v, ik.w, ik.reachable
 
 

@@ -1,4 +1,4 @@
-"""The multiobjective design study: search, evaluation backends, checkpoints, generation loop, front analysis."""
+"""The multiobjective design study: search, evaluation backends, checkpoints, the loop, front analysis."""
 
 from __future__ import annotations
 

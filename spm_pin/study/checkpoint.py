@@ -35,12 +35,12 @@ class StudyState:
     """Everything needed to continue a study (pickled into the checkpoint).
 
     Attributes:
-        config_raw: the config tables as run; algorithm: the search (:class:`spm_pin.problem.FamilySplitSearch`,
-        or one pymoo NSGA-II, with their RNGs);
-        generation: completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an
-        uncomputed constraint); hv: hypervolume after each generation; wall_time: seconds spent so far;
-        complete: True once the last generation is done (or the search has ended early: pymoo ends an NSGA-II
-        whose mating yields no new distinct design).
+        config_raw: the config tables as run; algorithm: the search
+        (:class:`spm_pin.study.FamilySplitSearch`, or one pymoo NSGA-II, with their RNGs); generation:
+        completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an uncomputed
+        constraint); hv: hypervolume after each generation; wall_time: seconds spent so far; complete: True
+        once the last generation is done (or the search has ended early: pymoo ends an NSGA-II whose mating
+        yields no new distinct design).
     """
 
     config_raw: dict[str, Any]

@@ -120,13 +120,16 @@ def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
     return out
 
 
-#: the two families of designs (spm_pin.problem.FamilySplitSearch); the paper's Fig. 11 is of the first
+#: the two families of designs (spm_pin.study.FamilySplitSearch); the paper's Fig. 11 is of the first
 FAMILIES = ("alpha1 <= 90", "alpha1 > 90")
 
 
 def family_mask(X: np.ndarray, family: str) -> np.ndarray:
-    """Rows of X (n, 5) [deg, m] in ``family`` (one of FAMILIES; a design at alpha1 = 90 deg, where the families
-    meet, counts as the first whichever search proposed it; a NaN alpha1 is in neither)."""
+    """Rows of X (n, 5) [deg, m] in ``family``, one of FAMILIES (a mask (n,)).
+
+    A design at alpha1 = 90 deg, where the families meet, counts as the first whichever search proposed it;
+    a NaN alpha1 is in neither.
+    """
     alpha1 = np.asarray(X, dtype=float).reshape(-1, 5)[:, 0]
     if family not in FAMILIES:
         raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")

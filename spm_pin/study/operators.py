@@ -15,13 +15,9 @@ class FaceSampling(FloatRandomSampling):
     """Uniform random designs in the bounds, the first ``round(fraction * n)`` of them with beta at its upper
     bound (90 deg for Table 4).
 
-    Why: the Pareto designs of the alpha1 < 90 deg family (the paper's) sit at beta = 90 deg (Fig. 11; here
-    89.3-90 deg), the bound, mostly with alpha2 < 90 deg. Uniform sampling almost never puts a design there, and the
-    designs it finds feasible first in that family have alpha2 > 90 deg, the twins of lighter alpha1 > 90 deg
-    designs. On the face beta = 90 deg a random design is three times as often feasible (2.4 % against 0.7 %
-    of 3000-4000 samples), and most often in the alpha1 < 90, alpha2 < 90 deg quadrant. The rest of the
-    population is uniform, so designs away from the bound are sampled as before. (``round`` rounds halves to
-    even: 0.5 of 5 designs puts 2 on the face.)
+    The Pareto designs of the paper's family sit on that bound (Fig. 11), where uniform sampling almost never
+    puts a design (docs/model.md, 'Search'). The rest of the population is uniform. (``round`` rounds halves
+    to even: 0.5 of 5 designs puts 2 on the face.)
     """
 
     def __init__(self, fraction: float = 0.0) -> None:
@@ -35,26 +31,13 @@ class FaceSampling(FloatRandomSampling):
 
 
 class SpmMutation(PM):
-    """The study's mutation: for each offspring, either a difference-vector step (probability
-    ``difference_prob``) or polynomial mutation; then, with probability ``mirror_prob``, the mirror
-    alpha1 -> lower + upper - alpha1 (180 deg - alpha1 for the paper's bounds [45, 135] deg).
+    """The study's mutation: per offspring, a difference-vector step or polynomial mutation, then a mirror.
 
-    Difference-vector step (as in differential evolution): x <- x + F (x_r1 - x_r2), with r1 != r2 two
-    members of the current population drawn at random and F uniform in ``difference_scale``, clipped to
-    the bounds. Why: the Pareto designs lie where several constraints are active at once (g1 with
-    R sin(alpha1) = R0, g5 with the link thickness a at its limit, beta at its bound of 90 deg), so moving
-    along the front means changing alpha1, alpha2, a and R together in fixed proportions. SBX and polynomial
-    mutation change the variables independently and almost always step off that curve; differences of
-    population members lie along it. Without this step the light end of the front creeps (the lightest
-    design of a 40 x 1000 run was still improving at generation 1000); see the README, "Convergence".
-
-    Mirror: the feasible designs form two families, alpha1 < 90 deg and alpha1 > 90 deg (g1 and the bounds
-    are symmetric about 90 deg, and the mass does not depend on alpha1). The second family are the kinematic
-    twins (180 - alpha1, 180 - alpha2) of alpha1 < 90, alpha2 > 90 designs, with the shorter, lighter distal
-    arc; on the face beta = 90 deg, alpha1 -> 180 - alpha1 alone keeps the kinematics too (tests/test_evaluate.py).
-    A population that settles early in one family rarely crosses to the other by small steps, and the mirror
-    rarely rescues it (the mirror images of a trapped population's designs mostly cannot reach the workspace):
-    the study searches the families apart instead (:class:`FamilySplitSearch`) and the mirror is off by default.
+    With probability ``difference_prob`` an offspring takes the step x <- x + F (x_r1 - x_r2) (as in
+    differential evolution: r1 != r2 two members of the current population, F uniform in
+    ``difference_scale``, clipped to the bounds), else pymoo's polynomial mutation. Then, with probability
+    ``mirror_prob``, alpha1 -> lower + upper - alpha1 (180 deg - alpha1 for the bounds [45, 135] deg).
+    Why the step helps along the front, and why the mirror is off by default: docs/model.md, 'Search'.
 
     Every draw comes from pymoo's seeded generator (deterministic, so resume and all backends agree). With
     ``difference_prob = 0`` and ``mirror_prob = 0`` this is pymoo's polynomial mutation, draw for draw.

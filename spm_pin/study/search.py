@@ -43,31 +43,24 @@ def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
     )
 
 
-#: alpha1 [deg] that separates the two families of designs (the intermediate joints R v_i on the guide's plane)
+#: alpha1 [deg] that separates the two families of designs (the intermediate joints R v_i on the guide's
+#: plane)
 FAMILY_SPLIT_DEG = 90.0
 
 
 class FamilySplitSearch:
     """NSGA-II run as two sub-populations, one per family of designs: alpha1 below and above 90 deg.
 
-    The families are the two assemblies of the proximal links: v_i = [.., -cos(alpha1)] puts the
-    intermediate joints R v_i below the guide's plane for alpha1 < 90 deg and above it for alpha1 > 90 deg.
-    Each has its own part of the front (README, "Convergence"), and no small step leads from one family's
-    Pareto designs to the other's. One population from the start keeps whichever family its first feasible
-    designs came from: 3 runs in 10 settled in alpha1 > 90 deg and ended 7-9 % short of the reference
-    hypervolume. Here each family is searched by its own NSGA-II (the study's operators, half the population
-    each, the odd one to alpha1 < 90 deg, alpha1 bounded by its half of the range) and the study's front is
-    their non-dominated union. Every generation evaluates at most ``population`` designs, as one batch (fewer
-    only if pymoo ends a sub-population early: its mating yields no new distinct design; the other goes on).
-    Both halves include alpha1 = 90 deg, where the families meet (the intermediate joints on the guide's
-    plane), so a design clipped onto it may be proposed by either. If the alpha1 bounds do not straddle
-    90 deg, there is one family and one population (seeded as below, so not the same draws as
-    ``split_families = false``).
+    Each family is searched by its own NSGA-II (the study's operators, half the population each, the odd
+    one to alpha1 < 90 deg, alpha1 bounded by its half of the range; both halves include 90 deg) and the
+    study's front is their non-dominated union. A generation evaluates at most ``population`` designs as
+    one batch (fewer only if pymoo ends a sub-population early: its mating yields no new distinct design;
+    the other goes on). If the alpha1 bounds do not straddle 90 deg there is one population. Why the
+    families are searched apart: docs/model.md, 'Search'.
 
-    The object offers what the study uses of a pymoo algorithm: ``setup``, ``has_next``, ``ask``, ``tell``,
-    ``pop``, ``opt``, ``problem``; it pickles with its sub-algorithms (and their random generators) for the
-    checkpoints. Seeds of the sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)`` for k
-    sub-populations.
+    Offers what the study uses of a pymoo algorithm (``setup``, ``has_next``, ``ask``, ``tell``, ``pop``,
+    ``opt``, ``problem``) and pickles with its sub-algorithms and their random generators. Seeds of the k
+    sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)``.
     """
 
     def __init__(self, settings: AlgorithmSettings) -> None:
@@ -149,7 +142,7 @@ class FamilySplitSearch:
 
     @property
     def opt(self) -> Population | None:
-        """The non-dominated feasible designs of the union of the sub-populations (or the least infeasible)."""
+        """The non-dominated feasible designs of the sub-populations' union (or the least infeasible)."""
         pop = self.pop
         return None if pop is None else filter_optimum(pop, least_infeasible=True)
 

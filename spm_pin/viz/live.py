@@ -50,7 +50,7 @@ def meshcat_server() -> Iterator[Any]:
 def play_loop(
     scene: SpmScene, frames: MotionFrames, loops: int | None = None, sleep: Callable[[float], None] = time.sleep
 ) -> int:
-    """Play ``frames`` in real time in the viewer, ``loops`` times (forever with None). Returns frames shown."""
+    """Play ``frames`` in real time, ``loops`` times (forever with None); returns the frames shown."""
     shown = 0
     loop = 0
     period = 1.0 / frames.fps
