@@ -69,10 +69,6 @@ class Bounds:
             raise ConfigError(f"{where}.a", f"upper bound {hi[3]} m must be below the lower bound of R, {lo[4]} m")
         return cls(tuple(lo), tuple(hi))
 
-    def to_table(self) -> dict[str, list[float]]:
-        """The [study.bounds] table."""
-        return {n: [lo, hi] for n, lo, hi in zip(VARIABLE_NAMES, self.lower, self.upper, strict=True)}
-
 
 @dataclass(frozen=True)
 class AlgorithmSettings:

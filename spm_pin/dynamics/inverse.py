@@ -59,11 +59,6 @@ class TorqueResult:
     tau_a_max: float
     argmax: tuple[int, int]
 
-    @property
-    def static_share(self) -> float:
-        """RMS of -J^-T m over RMS of tau_a: the share of the actuator torque due to the external moment."""
-        return float(np.sqrt(np.mean(self.tau_external**2)) / np.sqrt(np.mean(self.tau**2)))
-
 
 def _threads() -> int:
     return max(1, min(4, os.cpu_count() or 1))
