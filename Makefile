@@ -23,8 +23,8 @@ validation: $(VENV)/.installed
 	$(BIN)/spm-pin simulate studies/wu2014-validation.toml --out results/validation
 
 lint: $(VENV)/.installed
-	$(BIN)/ruff check spm_pin tests benchmarks
-	$(BIN)/ruff format --check spm_pin tests benchmarks
+	$(BIN)/ruff check spm_pin urdf_templates tests benchmarks
+	$(BIN)/ruff format --check spm_pin urdf_templates tests benchmarks
 
 typecheck: $(VENV)/.installed
 	$(BIN)/mypy
