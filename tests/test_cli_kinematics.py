@@ -23,6 +23,7 @@ def test_pose_closes_the_loop_and_fk_finds_it(capsys: pytest.CaptureFixture[str]
     pose = rep["pose"]
     a1, a2, b = map(math.radians, (47.2, 91.7, 88.4))
     Q = np.array(pose["Q"])
+    assert len(pose["theta_in_deg"]) == 3
     for i, th in enumerate(np.radians(pose["theta_in_deg"])):
         eta = 2 * i * math.pi / 3
         v = np.array([math.sin(th - eta) * math.sin(a1), math.cos(th - eta) * math.sin(a1), -math.cos(a1)])

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import references
+import snapshots
 
 from spm_pin.commands import stiffness as cmd
 from spm_pin.design import Design, Material
@@ -60,13 +62,18 @@ def test_json_structure_and_values(tmp_path: Path, capsys: pytest.CaptureFixture
 
 
 def test_default_grid_and_home_orientation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """ID-I, default 12 x 10 x 12 grid and "box": the compliance at the home orientation against the second
+    stiffness model of references.vjm_compliance, the worst translation against the regression snapshot of
+    spm_pin's own figure (tests/snapshots/regression.json)."""
     out = _run_json(_write(tmp_path, DESIGN_TOML), [0.0, 0.0, 0.0], capsys)
     assert out["moment_set"] == "box"
     t = np.array(out["worst_deflection"]["translation_m"])
-    assert t.max() == pytest.approx(1.596e-3, rel=2e-3)  # ID-I, 12 x 10 x 12 grid, "box"
+    assert t.max() == pytest.approx(snapshots.snapshot("stiffness.max_translation_m.ID-I.box"), rel=2e-3)
     K = np.array(out["stiffness"])
     assert K.shape == (6, 6)
     np.testing.assert_allclose(K @ np.array(out["compliance"]), np.eye(6), atol=1e-8)
+    C_ref = references.vjm_compliance(Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659), np.zeros((1, 3)))[0]
+    np.testing.assert_allclose(np.array(out["compliance"]), C_ref, rtol=0, atol=1e-9 * np.abs(C_ref).max())
 
 
 def test_text_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

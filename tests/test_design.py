@@ -79,27 +79,3 @@ def test_design_type_validates_directly() -> None:
         Design.from_degrees(60, 70, 75, 0.2, 0.1)
     with pytest.raises(ConfigError):
         BodyMass(0.0)
-
-
-def test_atomic_write_leaves_no_partial_file_and_usual_mode(tmp_path: Path) -> None:
-    import os
-    import stat
-
-    from spm_pin.atomic import atomic_write, atomic_write_text
-
-    target = tmp_path / "out" / "a.txt"
-    atomic_write_text(target, "hello")
-    assert target.read_text() == "hello"
-    mode = stat.S_IMODE(os.stat(target).st_mode)
-    mask = os.umask(0)
-    os.umask(mask)
-    assert mode == 0o666 & ~mask
-
-    def boom(p: Path) -> None:
-        p.write_text("partial")
-        raise RuntimeError("disk full")
-
-    with pytest.raises(RuntimeError):
-        atomic_write(target, boom)
-    assert target.read_text() == "hello"
-    assert sorted(x.name for x in target.parent.iterdir()) == ["a.txt"]

@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+import references
+import snapshots
 
 from spm_pin import kinematics as K
 from spm_pin.config import design_from_config, load_toml, simulation_settings
@@ -25,11 +27,9 @@ from spm_pin.dynamics import (
     validation_motion,
 )
 from spm_pin.errors import ConfigError, SingularityError, UnreachableError
-from spm_pin.inertia import mass_properties
 from spm_pin.model import SpmModel
 
 STUDY = "studies/wu2014-validation.toml"
-G_VEC = np.array([0.0, 0.0, -9.81])
 
 
 def _id1() -> Design:
@@ -68,42 +68,9 @@ def test_table1_geometry_cannot_follow_eq30() -> None:
 
 
 # ------------------------------------------------------------------ inverse dynamics, independent checks
-def _frame(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """DESIGN.md section 2 body frame of a curved link from its end axes a, b: e_x = (a + b)/|.|,
-    e_z = a x b/|.|, e_y = e_z x e_x."""
-    ex = (a + b) / np.linalg.norm(a + b)
-    ez = np.cross(a, b) / np.linalg.norm(np.cross(a, b))
-    return np.column_stack([ex, np.cross(ez, ex), ez])
-
-
-def _bodies(design: Design, which: int, t: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, object]]:
-    """Per body: (omega [world], d omega / d theta_dot (3 x 3), rotation to world, BodyInertia), written
-    from the paper's kinematics only (Eqs. 1, 8, 9, 14), no Pinocchio, no spm_pin.model."""
-    ang, rate, _ = eq30_orientation(which, [t])
-    Q = K.orientation_matrix(*ang[0])
-    ik = K.inverse_kinematics(design, Q)
-    v, w, u = ik.v[0], ik.w[0], K.U_AXES[0]
-    omega = K.rate_map(ang[0, 0], ang[0, 1])[0] @ rate[0]  # Eq. 9
-    A = np.cross(v, w)
-    b = np.array([np.cross(u, v[i]) @ w[i] for i in range(3)])
-    Jinv = np.linalg.solve(A, np.diag(b))  # d omega / d theta_dot
-    theta_dot = (A @ omega) / b  # Eq. 8
-    mp = mass_properties(design)
-    out = [(omega, Jinv, Q[0], mp.platform)]
-    for i in range(3):
-        j_psi = np.cross(u, w[i]) / (np.cross(u, w[i]) @ v[i])  # Eq. 14
-        psi_dot = j_psi @ omega
-        e_i = np.eye(3)[i]
-        out.append((theta_dot[i] * u, np.outer(u, e_i), _frame(u, v[i]), mp.slider))
-        out.append(
-            (
-                theta_dot[i] * u + psi_dot * v[i],
-                np.outer(u, e_i) + np.outer(v[i], j_psi @ Jinv),
-                _frame(v[i], w[i]),
-                mp.distal,
-            )
-        )
-    return out
+# The virtual-power torques (references.virtual_power_torques) are written from the paper's kinematics
+# (Eqs. 1, 7-9, 13, 14, 30) and the body frames of docs/conventions.md, 'Body frames': no Pinocchio, no
+# spm_pin.model, no spm_pin.dynamics.
 
 
 def _energy(spm: SpmModel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -116,26 +83,12 @@ def _energy(spm: SpmModel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     )
 
 
-def _virtual_power_torques(design: Design, which: int, t: float, h: float = 1e-5) -> np.ndarray:
-    """tau = sum_k (I_k omega_dot_k + omega_k x I_k omega_k - r_k x m_k g) . d omega_k / d theta_dot, all bodies
-    rotating about O (world frame; omega_dot_k by central differences in time)."""
-    now, plus, minus = _bodies(design, which, t), _bodies(design, which, t + h), _bodies(design, which, t - h)
-    tau = np.zeros(3)
-    for (om, dom, R, body), (op, *_), (omn, *_) in zip(now, plus, minus, strict=True):
-        I = R @ body.about_origin() @ R.T
-        r = R @ body.com
-        om_dot = (op - omn) / (2 * h)
-        moment = I @ om_dot + np.cross(om, I @ om) - np.cross(r, body.mass * G_VEC)
-        tau += dom.T @ moment
-    return tau
-
-
 @pytest.mark.parametrize("which", [1, 2])
 def test_inverse_dynamics_vs_virtual_power(which: int) -> None:
     d = _id1()
     t = np.array([0.3, 1.2, 2.5, 3.3, 4.4, 5.9])
     res = inverse_dynamics(SpmModel.build(d), eq30_trajectory(d, which, t=t))
-    ref = np.array([_virtual_power_torques(d, which, tk) for tk in t])
+    ref = np.array([references.virtual_power_torques(d, which, tk) for tk in t])
     assert np.max(np.abs(ref)) > 0.1
     np.testing.assert_allclose(res.tau_dynamic, ref, atol=2e-7 * np.max(np.abs(ref)))
     np.testing.assert_allclose(res.tau_external, 0.0)
@@ -148,7 +101,7 @@ def test_inverse_dynamics_vs_virtual_power_explicit_masses() -> None:
     d = design_from_config(cfg)
     t = np.array([0.7, 2.9, 4.1])
     res = inverse_dynamics(SpmModel.build(d), eq30_trajectory(d, 1, t=t))
-    ref = np.array([_virtual_power_torques(d, 1, tk) for tk in t])
+    ref = np.array([references.virtual_power_torques(d, 1, tk) for tk in t])
     np.testing.assert_allclose(res.tau_dynamic, ref, atol=2e-7 * np.max(np.abs(ref)))
 
 
@@ -178,6 +131,7 @@ def test_multiplier_solve_equals_GT_tau() -> None:
     d = _id1()
     spm = SpmModel.build(d)
     tr = eq30_trajectory(d, 1, 9)
+    assert len(tr) == 9
     res = inverse_dynamics(spm, tr)
     q = spm.configuration(tr.Q, tr.theta_in)
     v = spm.velocity(tr.Q, tr.theta_in, tr.omega, tr.theta_dot)
@@ -212,6 +166,7 @@ def test_external_moment_vs_rnea_fext() -> None:
     d = _id1()
     spm = SpmModel.build(d)
     tr = eq30_trajectory(d, 1, 7)
+    assert len(tr) == 7
     m = np.array([5.0, -2.0, 3.0])
     res = inverse_dynamics(spm, tr, m)
     q = spm.configuration(tr.Q, tr.theta_in)
@@ -228,13 +183,15 @@ def test_external_moment_vs_rnea_fext() -> None:
         np.testing.assert_allclose(res.tau_external[k], -np.linalg.solve(J.T, m), atol=1e-12)
 
 
-def test_static_part_dominates_design_3b() -> None:
-    """DESIGN.md 3b on ID-I, Eq. 30, m = [5, 5, 5] N m. Measured: max|J^-T m| / tau_a_max = 0.977 (traj 1) and
-    0.984 (traj 2); as a squared-norm share sum|J^-T m|^2 / (sum|J^-T m|^2 + sum|tau_dyn|^2) = 0.9987 and
-    0.9980. So the static part is > 99 % of the torque only in the mean-square sense; the dynamic part
-    reaches 0.38 / 0.42 N m (about 7 % of the peak)."""
+def test_static_part_dominates_the_eq30_torques() -> None:
+    """ID-I along Eq. 30 with m = [5, 5, 5] N m (docs/validation.md, 'Dynamics'): max|J^-T m| / tau_a_max is a
+    regression snapshot of spm_pin's own output (tests/snapshots/regression.json; 0.977 and 0.984); as a
+    squared-norm share sum|J^-T m|^2 / (sum|J^-T m|^2 + sum|tau_dyn|^2) it is 0.9987 and 0.9980, so the static
+    part is > 99 % of the torque only in the mean-square sense; the dynamic part reaches 0.38 / 0.42 N m (about
+    7 % of the peak). The torques themselves are checked against the virtual-power reference above."""
     d = _id1()
-    for which, peak_share in ((1, 0.977), (2, 0.984)):
+    for which in (1, 2):
+        peak_share = snapshots.snapshot(f"dynamics.eq30_static_peak_share.ID-I.trajectory{which}")
         r = trajectory_torques(d, which)
         ext, dyn = r.tau_external, r.tau_dynamic
         share_peak = np.max(np.abs(ext)) / r.tau_a_max
@@ -327,6 +284,7 @@ def test_forward_dynamics_matches_prescribed_acceleration() -> None:
     d = _id1()
     spm = SpmModel.build(d)
     tr = eq30_trajectory(d, 2, 5)
+    assert len(tr) == 5
     res = inverse_dynamics(spm, tr, (5.0, 5.0, 5.0))
     q = spm.configuration(tr.Q, tr.theta_in)
     v = spm.velocity(tr.Q, tr.theta_in, tr.omega, tr.theta_dot)
@@ -367,18 +325,30 @@ def test_simulation_settings_parsing() -> None:
 
 
 def test_validation_serial_singularity_of_leg2() -> None:
-    """Leg 2 reaches b_2 = 0 at about 0.21 s (DESIGN.md 3b): measured 0.2139 s; the tracked motion stays
-    continuous through it; a parallel singularity stops the motion later (0.8605 s)."""
+    """Table 1's motion (docs/validation.md, 'The validation motion (Sec. 5.1)'): leg 2 reaches b_2 = 0 (0.2139 s);
+    the event is checked against b_i = (u_i x v_i) . w_i (Eq. 7b) computed here from Eqs. 3, 5 along the tracked
+    motion, whose loops are checked closed with the same formulas (so it is the motion the inputs drive). The
+    tracked motion stays continuous through it; a parallel singularity stops the motion later (its time is a
+    regression snapshot, tests/snapshots/regression.json)."""
     d, s = _table1_study()
     from dataclasses import replace
 
     r = validation_motion(d, replace(s, duration=0.4))
+    tr = r.trajectory
+    # the inputs are Table 1's: constant speeds from the initial IK solution
+    np.testing.assert_allclose(tr.theta_in - tr.theta_in[0], np.outer(tr.t, s.input_speed), atol=1e-9)
+    b, miss = references.serial_b_and_closure(d, tr.Q, tr.theta_in)
+    np.testing.assert_allclose(miss, 0.0, atol=1e-9)  # every sample closes all three loops
+    crossings = {leg: references.sign_changes(b[:, leg]) for leg in range(3)}
+    assert crossings[0] == [] and crossings[2] == [] and len(crossings[1]) == 1
+    k = crossings[1][0]
     assert [ev["leg"] for ev in r.serial_events] == [2]
     ev = r.serial_events[0]
-    assert ev["time"] == pytest.approx(0.214, abs=5e-3)
-    assert (ev["from_mode"], ev["to_mode"]) == (1, -1)
-    k = int(np.searchsorted(r.trajectory.t, ev["time"]))
-    assert r.b[k - 1, 1] > 0 > r.b[k, 1]
+    assert tr.t[k] <= ev["time"] <= tr.t[k + 1]
+    t_lin = tr.t[k] + (tr.t[k + 1] - tr.t[k]) * b[k, 1] / (b[k, 1] - b[k + 1, 1])  # linear interpolation of b_2
+    assert ev["time"] == pytest.approx(t_lin, abs=1e-9)
+    assert (ev["from_mode"], ev["to_mode"]) == (int(np.sign(b[k, 1])), int(np.sign(b[k + 1, 1]))) == (1, -1)
+    assert r.b[k, 1] > 0 > r.b[k + 1, 1]
     # continuity of the platform motion and of the torques through the serial singularity
     steps = np.array(
         [np.linalg.norm(pin.log3(a.T @ b)) for a, b in zip(r.trajectory.Q[:-1], r.trajectory.Q[1:], strict=True)]
@@ -391,7 +361,8 @@ def test_validation_serial_singularity_of_leg2() -> None:
     assert validation_motion(d, s).serial_events == []
     with pytest.raises(SingularityError) as exc:
         validation_motion(d, replace(s, duration=1.0))
-    assert exc.value.kind == "parallel" and 0.8 < exc.value.time < 0.9
+    assert exc.value.kind == "parallel"
+    assert exc.value.time == pytest.approx(snapshots.snapshot("validation.parallel_singularity_time_s"), abs=0.05)
     trunc = validation_motion(d, replace(s, duration=1.0, on_singularity="truncate"))
     assert trunc.parallel_event is not None and trunc.trajectory.t[-1] < exc.value.time
 

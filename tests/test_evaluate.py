@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import references
 
 from spm_pin import cli
 from spm_pin.config import evaluation_settings
@@ -34,7 +35,7 @@ from spm_pin.kinematics import (
     workspace_grid,
 )
 from spm_pin.paper import TABLE5
-from spm_pin.stiffness import StiffnessSettings, strength_constraints
+from spm_pin.stiffness import StiffnessSettings
 
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 #: a grid small enough for loops, with n_phi != n_sigma (the symmetry reduction must still be exact)
@@ -112,13 +113,25 @@ def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> 
     assert e_t.mgci == pytest.approx(e.mgci, abs=1e-12)
     for name in ("g2", "g3", "g4"):
         assert e_t.constraint_values[name] == pytest.approx(e.constraint_values[name], abs=1e-9)
-    if b == 90.0:  # with the platform axes perpendicular to its normal, alpha1 -> 180 - alpha1 alone is a twin too
-        ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
-        assert ok_m.all()
-        np.testing.assert_allclose(np.sort(ic_m), np.sort(ic), rtol=0, atol=1e-9)
-    elif a1 < 90.0:  # otherwise that mirror is another mechanism
-        ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
-        assert np.max(np.abs(np.sort(ic_m) - np.sort(ic))) > 1e-3
+
+
+@pytest.mark.parametrize(
+    ("x", "is_twin"),
+    [((60.0, 76.5, 90.0, 0.013, 0.14), True), (TABLE5["ID-I"]["x"], False), ((70.0, 100.0, 80.0, 0.02, 0.25), False)],
+)
+def test_alpha1_mirror_alone_is_a_twin_only_on_the_beta_90_face(x: tuple[float, ...], is_twin: bool) -> None:
+    """alpha1 -> 180 - alpha1 alone keeps the kinematics (the same 1/kappa values over the grid) when beta = 90 deg,
+    the platform axes perpendicular to its normal (docs/conventions.md, 'Legs and working modes'); for beta < 90 deg
+    that mirror is another mechanism (other 1/kappa values, or another reachable set)."""
+    a1, a2, b, a, R = x
+    grid = workspace_grid(6, 4, 4, math.radians(45.0))
+    ic, _, ok = _plain_kinematics(Design.from_degrees(*x), grid)
+    ic_m, _, ok_m = _plain_kinematics(Design.from_degrees(180.0 - a1, a2, b, a, R), grid)
+    assert ok.all()
+    gap = np.max(np.abs(np.sort(ic_m) - np.sort(ic)))
+    same_kinematics = bool(ok_m.all()) and gap < 1e-9  # reaches every grid point, with the same 1/kappa values
+    clearly_other = (not ok_m.all()) or gap > 1e-3
+    assert same_kinematics == is_twin and clearly_other != is_twin
 
 
 @pytest.mark.parametrize("grid", [(12, 10, 12), (6, 4, 4), (5, 3, 7)])
@@ -160,35 +173,62 @@ def test_paper_masses_within_half_a_percent() -> None:
         assert ev.evaluate_variables(ref["x"]).mass == pytest.approx(ref["mass"], rel=5e-3)
 
 
-def test_strength_and_torque_constraints_match_their_modules() -> None:
-    from spm_pin import dynamics
+def test_strength_and_torque_constraints_against_independent_references() -> None:
+    """g5, g6 (Eq. 28) and g7 (Eq. 29) from their definitions with quantities computed by other routes:
 
+    - deflections from the stiffness model assembled in references.vjm_compliance (quadrature arc compliances,
+      KKT leg stiffness, every corner of the +-10 N m box), eps_p = 1 mm, eps_r = 0.0349 rad (paper Sec. 5.2);
+    - tau_a = |tau| + |J^-T m| (docs/model.md, 'The optimization problem') with tau by virtual power and J^-T m from
+      Eqs. 7-8 (references.eq30_peak_torque, no Pinocchio, no spm_pin.dynamics), along Eq. 30 written out there,
+      T_max = 15 N m and m = [5, 5, 5] N m (paper Sec. 5.2).
+
+    ID-III's |J^-T m| exceeds T_max at 45 deg tilt, ID-I's does not (docs/validation.md, "The paper's designs
+    (Table 5)"): both sides of g7 are exercised."""
+    n = 50
     ws = WorkspaceSettings(n_phi=6, n_tilt=4, n_sigma=6)
-    cs = ConstraintSettings(trajectory_samples=50)
-    st = StiffnessSettings()
-    ev = Evaluator(EvaluationSettings(workspace=ws, constraints=cs, stiffness=st))
+    cs = ConstraintSettings(trajectory_samples=n)
+    ev = Evaluator(EvaluationSettings(workspace=ws, constraints=cs, stiffness=StiffnessSettings()))
+    m = np.array([5.0, 5.0, 5.0])
+    t_max = 15.0
+    over = {}
     for name in ("ID-I", "ID-III"):
         design = Design.from_degrees(*TABLE5[name]["x"])
         e = ev.evaluate(design)
-        g5, g6 = strength_constraints(design, st, ws.grid())
-        assert e.constraint_values["g5"] == pytest.approx(g5, abs=1e-12)
-        assert e.constraint_values["g6"] == pytest.approx(g6, abs=1e-12)
-        peaks = [dynamics.trajectory_torques(design, k, 50, (5.0, 5.0, 5.0)).tau_a_max for k in (1, 2)]
-        assert e.constraint_values["g7"] == pytest.approx(max(peaks) / 15.0 - 1.0, abs=1e-12)
-        assert e.diagnostics.max_torque_Nm == pytest.approx(max(peaks))
+        dx = references.worst_deflections_brute_force(references.vjm_compliance(design, ws.grid()), "box")
+        trans, rot = dx[:, :3].max(), dx[:, 3:].max()
+        assert e.constraint_values["g5"] == pytest.approx(trans / references.EPS_P - 1.0, rel=1e-9, abs=1e-9)
+        assert e.constraint_values["g6"] == pytest.approx(rot / references.EPS_R - 1.0, rel=1e-9, abs=1e-9)
+        assert e.diagnostics.max_translation_m == pytest.approx(trans, rel=1e-9)
+        assert e.diagnostics.max_rotation_rad == pytest.approx(rot, rel=1e-9)
+        peaks = [references.eq30_peak_torque(design, which, n, m) for which in (1, 2)]
+        assert e.constraint_values["g7"] == pytest.approx(max(peaks) / t_max - 1.0, rel=1e-6, abs=1e-7)
+        assert e.diagnostics.max_torque_Nm == pytest.approx(max(peaks), rel=1e-7)
         assert e.diagnostics.max_torque_trajectory == 1 + int(np.argmax(peaks))
-    # DESIGN.md section 6: ID-III's J^-T m exceeds 15 N m at 45 deg tilt; ID-I violates g2 and g5 ("box")
-    assert "g7" in ev.evaluate(Design.from_degrees(*TABLE5["ID-III"]["x"])).violated
+        assert ("g7" in e.violated) == (max(peaks) > t_max)
+        over[name] = max(peaks) > t_max
+    assert over == {"ID-I": False, "ID-III": True}
 
 
-def test_trajectory_orientations_are_those_of_the_dynamics() -> None:
+def test_trajectory_orientations_are_eq30() -> None:
+    """Eq. 30 written out: (1) phi = pi cos t, tilt = pi/4, sigma = pi/2 cos t; (2) phi = pi/2 cos t,
+    tilt = pi/4, sigma = pi cos t; t uniform over [0, 2 pi] s, both ends included."""
     from spm_pin.dynamics import eq30_trajectory
 
     design = Design.from_degrees(*TABLE5["ID-I"]["x"])
-    for which in (1, 2):
-        np.testing.assert_array_equal(
-            trajectory_orientations(which, 37), eq30_trajectory(design, which, 37).orientation
-        )
+    n = 37
+    t = 2.0 * np.pi * np.arange(n) / (n - 1)  # t_0 = 0, t_36 = 2 pi
+    eq30 = {
+        1: np.column_stack([np.pi * np.cos(t), np.full(n, np.pi / 4), np.pi / 2 * np.cos(t)]),
+        2: np.column_stack([np.pi / 2 * np.cos(t), np.full(n, np.pi / 4), np.pi * np.cos(t)]),
+    }
+    for which, expected in eq30.items():
+        got = trajectory_orientations(which, n)
+        assert got.shape == (n, 3)
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-14)
+        tr = eq30_trajectory(design, which, n)
+        np.testing.assert_allclose(tr.t, t, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(tr.orientation, expected, rtol=0, atol=1e-14)
+    assert not np.allclose(eq30[1], eq30[2])  # the two trajectories differ: swapping them would fail
 
 
 @pytest.mark.parametrize(
@@ -198,6 +238,7 @@ def test_non_assemblable_designs_give_finite_violations(x: tuple[float, ...]) ->
     ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(trajectory_samples=20)))
     e = ev.evaluate_variables(x)
     vals = e.constraint_values
+    assert set(vals) == set(CONSTRAINT_NAMES)
     assert all(v is not None and math.isfinite(v) for v in vals.values())
     assert math.isfinite(e.mass) and math.isfinite(e.mgci)
     assert vals["g3"] > 0.0 and not e.feasible
@@ -282,8 +323,10 @@ def test_cli_json_from_flags(capsys: pytest.CaptureFixture[str]) -> None:
     assert out["feasible"] is False
     for key in ("min_inverse_condition", "max_translation_m", "max_rotation_rad", "max_torque_Nm", "min_gap_deg"):
         assert isinstance(out["diagnostics"][key], float)
-    assert out["objectives"]["mass"] == pytest.approx(8.882, rel=5e-3)
-    assert out["diagnostics"]["min_inverse_condition"] == pytest.approx(0.253, abs=1e-3)
+    # the flags are design ID-I of paper Table 5: m_spm = 8.882 kg, min 1/kappa = 0.253
+    assert out["objectives"]["mass"] == pytest.approx(8.882, rel=5e-3)  # Table 5
+    assert out["objectives"]["mass"] == pytest.approx(_own_mass((47.2, 91.7, 88.4, 0.012, 0.1659)), rel=1e-9)
+    assert out["diagnostics"]["min_inverse_condition"] == pytest.approx(0.253, abs=1e-3)  # Table 5
 
 
 @pytest.mark.parametrize("key", ["i", "ii", "iii"])
@@ -389,33 +432,3 @@ def test_optimizer_ranks_every_assemblable_design_before_every_unassemblable_one
     for x in (weak, near, TABLE5["ID-I"]["x"]):
         e = ev.evaluate_variables(x)
         assert e.feasible == bool(np.all(e.active_constraint_vector() <= 0.0))
-
-
-def test_g7_against_virtual_power_torques_written_in_the_tests() -> None:
-    """g7 = max(|tau| + |J^-T m|)/T_max - 1, with tau from the virtual-power formulation of
-    tests/test_dynamics.py (no Pinocchio) and J^-T m from the paper's Eqs. 7-8 written here."""
-    from test_dynamics import _virtual_power_torques
-
-    from spm_pin import kinematics as K
-    from spm_pin.dynamics import eq30_orientation
-
-    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
-    n = 41
-    cs = ConstraintSettings(trajectory_samples=n, active=("g1", "g2", "g3", "g4", "g7"))
-    e = Evaluator(EvaluationSettings(workspace=SMALL, constraints=cs)).evaluate(design)
-    m = np.array([5.0, 5.0, 5.0])
-    peak = 0.0
-    for which in (1, 2):
-        ts = np.linspace(0.0, 2.0 * np.pi, n)
-        ang = eq30_orientation(which, ts)[0]
-        for tk, a in zip(ts, ang, strict=True):
-            Q = K.orientation_matrix(*a)[0]
-            ik = K.inverse_kinematics(design, Q[None])
-            v, w = ik.v[0], ik.w[0]
-            A = np.cross(v, w)
-            b = np.array([np.cross([0.0, 0.0, -1.0], v[i]) @ w[i] for i in range(3)])
-            J = A / b[:, None]
-            tau_ext = np.linalg.solve(J.T, m)
-            tau = _virtual_power_torques(design, which, float(tk))
-            peak = max(peak, float(np.max(np.abs(tau) + np.abs(tau_ext))))
-    assert e.constraint_values["g7"] == pytest.approx(peak / 15.0 - 1.0, rel=1e-6)

@@ -65,7 +65,7 @@ def test_curved_link_against_numerical_integration(alpha_deg: float, a: float) -
 
 
 def test_thin_arc_closed_forms_a4_and_erratum() -> None:
-    """A.4a, A.4b as printed; A.4c printed is half of Izz = Ixx + Iyy (DESIGN.md erratum)."""
+    """A.4a, A.4b as printed; A.4c printed is half of Izz = Ixx + Iyy (docs/model.md, 'Errata in the paper')."""
     m, R, al = 0.107, 0.11, math.radians(75)
     xb = 2 * R / al * math.sin(al / 2)
     Ixx, Iyy, Izz = arc_inertia_com(m, R, al)
@@ -85,7 +85,9 @@ def test_inertia_about_end_axis_against_integration() -> None:
     assert arc_inertia_about_end_axis(m, R, al) == pytest.approx(I_num, rel=1e-7)
     xb = 2 * R / al * math.sin(al / 2)
     a5_printed = 0.25 * m * R**2 * ((1 - math.cos(al)) ** 2 / al**2 + 2 - math.sin(2 * al) / al)
-    assert abs(a5_printed - I_num) / I_num > 0.05  # Eq. A.5 as printed double-counts (documented erratum)
+    assert (
+        abs(a5_printed - I_num) / I_num > 0.05
+    )  # Eq. A.5 as printed double-counts (docs/model.md, 'Errata in the paper')
     del xb
 
 

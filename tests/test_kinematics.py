@@ -274,15 +274,26 @@ def test_unreachable_orientation_names_it() -> None:
 
 
 def test_tracker_passes_the_serial_singularity_of_the_validation(table1: Design) -> None:
-    """Table 1: constant input speeds from [0, 30, 0] deg; leg 2 meets b_2 = 0 near 0.21 s (DESIGN.md 3b)."""
-    ori0 = np.radians([0.0, 30.0, 0.0])
+    """Table 1: constant input speeds [-6, -5, -7] rad/s from [0, pi/6, 0]; along the tracked motion leg 2 meets
+    b_2 = 0 (docs/validation.md, 'The validation motion (Sec. 5.1)'). The event is checked against b_i of Eq. 7b
+    computed here (ref_v, ref_wstar) along the tracked orientations, which close all three loops."""
+    ori0 = np.array([0.0, np.pi / 6, 0.0])  # Table 1
     th0 = kin.solve_ik(table1, ori0)
     t = np.arange(0.0, 0.3, 0.0005)
-    path = th0 + np.outer(t, [-6.0, -5.0, -7.0])
+    path = th0 + np.outer(t, [-6.0, -5.0, -7.0])  # Table 1
     Q = kin.track_forward(table1, path, kin.orientation_matrix(*ori0)[0], t)
     ev = kin.serial_events(table1, path, Q, t)
+    states = list(zip(Q, path, strict=True))
+    v_ref = [[ref_v(i, th[i], table1.alpha1) for i in range(3)] for _, th in states]
+    w_ref = [[Qk @ ref_wstar(i, table1.beta) for i in range(3)] for Qk, _ in states]
+    b = np.array([[np.cross(ref_u(i), v[i]) @ w[i] for i in range(3)] for v, w in zip(v_ref, w_ref, strict=True)])
+    closure = np.array([[v[i] @ w[i] for i in range(3)] for v, w in zip(v_ref, w_ref, strict=True)])
+    np.testing.assert_allclose(closure, math.cos(table1.alpha2), atol=1e-10)
+    flips = [(leg, int(k)) for leg in range(3) for k in np.flatnonzero(np.sign(b[1:, leg]) * np.sign(b[:-1, leg]) < 0)]
+    assert len(flips) == 1 and flips[0][0] == 1  # leg 2 only, once
+    k = flips[0][1]
     assert [e["leg"] for e in ev] == [2]
-    assert 0.20 < ev[0]["time"] < 0.22
+    assert t[k] <= ev[0]["time"] <= t[k + 1]
     # continuity: successive orientations differ by a small rotation, closure holds everywhere
     steps = np.arccos(np.clip((np.einsum("nij,nij->n", Q[1:], Q[:-1]) - 1) / 2, -1, 1))
     assert steps.max() < 0.02

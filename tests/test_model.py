@@ -55,13 +55,17 @@ def _assert_same_model(a: pin.Model, b: pin.Model, tol: float = 1e-12) -> None:
         stub = name in ("leg2_xi", "leg3_xi")
         np.testing.assert_allclose(a.inertias[j].matrix(), b.inertias[jb].matrix(), atol=STUB_TOL if stub else tol)
     names_b = {f.name for f in b.frames}
+    compared = set()
     for f in a.frames:
         if f.type == pin.FrameType.FIXED_JOINT:  # universe, and the URDF's fixed joints of the closure links
             continue
+        compared.add(f.name)
         assert f.name in names_b, f"frame {f.name} missing"
         fb = b.frames[b.getFrameId(f.name)]
         assert a.names[f.parentJoint] == b.names[fb.parentJoint], f.name
         np.testing.assert_allclose(f.placement.homogeneous, fb.placement.homogeneous, atol=tol)
+    # the frames the loop closures and the dynamics use were among those compared
+    assert {"platform", "leg2_stub", "leg3_stub", "closure2_platform", "closure3_stub"} <= compared
     rng = np.random.default_rng(3)
     da, db = a.createData(), b.createData()
     for _ in range(5):
@@ -92,7 +96,8 @@ def test_tree_structure_and_masses() -> None:
 
 
 def test_inertia_about_o_in_world_matches_design_frames() -> None:
-    """The link-frame inertias, moved to the world, equal the DESIGN.md body-frame inertias about O."""
+    """The link-frame inertias, moved to the world, equal the body-frame inertias about O of docs/conventions.md,
+    'Body frames'."""
     d = _id1()
     spm = SpmModel.build(d)
     mp = mass_properties(d)
@@ -103,7 +108,7 @@ def test_inertia_about_o_in_world_matches_design_frames() -> None:
     w = K.w_axes(d, Q)[0]
     u = K.U_AXES[0]
     for i in range(3):
-        # distal: e_x = (v + w)/|.|, e_z = v x w/|.|, e_y = e_z x e_x (DESIGN.md section 2, right-handed)
+        # distal: e_x = (v + w)/|.|, e_z = v x w/|.|, e_y = e_z x e_x (docs/conventions.md, 'Body frames')
         ex = (v[i] + w[i]) / np.linalg.norm(v[i] + w[i])
         ez = np.cross(v[i], w[i]) / np.linalg.norm(np.cross(v[i], w[i]))
         E = np.column_stack([ex, np.cross(ez, ex), ez])
@@ -141,6 +146,7 @@ def test_configuration_fk_equals_Q_and_loops_close(design: Design) -> None:
     spm = SpmModel.build(design)
     Q, th = _random_states(design, 20)
     q = spm.configuration(Q, th)
+    assert q.shape == (20, 9)
     np.testing.assert_allclose(q[:, spm.idx_q[:, 0]], th, atol=0)
     for k in range(len(q)):
         pin.framesForwardKinematics(spm.model, spm.data, q[k])
@@ -165,6 +171,7 @@ def test_constraint_jacobian_rank_and_admissible_map() -> None:
     Q, th = _random_states(d, 10, seed=1)
     q = spm.configuration(Q, th)
     G = spm.admissible_map(Q, th)
+    assert q.shape == (10, 9) and G.shape == (10, 9, 3)
     for k in range(len(q)):
         Jc = spm.constraint_jacobian(q[k])
         assert Jc.shape == (12, 9)

@@ -34,3 +34,58 @@ def test_readme_command_parses(line: str) -> None:
 def test_readme_python_scripts_exist() -> None:
     for script in set(re.findall(r"python (benchmarks/\w+\.py)", README)):
         assert (ROOT / script).is_file(), script
+
+
+PYTHON_BLOCKS = re.findall(r"```python\n(.*?)```", README, flags=re.S)
+
+
+def test_readme_quickstart_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    """The quickstart runs as printed, from an empty folder, and does what it says."""
+    assert len(PYTHON_BLOCKS) == 1
+    monkeypatch.chdir(tmp_path)
+    exec(compile(PYTHON_BLOCKS[0], "README.md", "exec"), {"__name__": "__readme__"})
+    out = capsys.readouterr().out
+    assert "mass 8.883 kg" in out  # Table 5 reports 8.882 kg for ID-I (6 mm plate: docs/model.md, 'Derived model')
+    urdf = (tmp_path / "spm.urdf").read_text(encoding="utf-8")
+    assert "<robot" in urdf and urdf.count("<joint") >= 9
+    assert "torques (200, 3)" in out
+
+
+DOC_REFERENCE = re.compile(r"docs/(\w+\.md), '([^']+)'")
+SOURCES = [
+    p
+    for d in ("spm_pin", "tests", "studies", "urdf_templates", "benchmarks")
+    for p in (ROOT / d).rglob("*")
+    if p.suffix in (".py", ".toml", ".xacro", ".md", ".sh")
+]
+
+
+def _headings(doc: Path) -> set[str]:
+    return {m.group(1).strip() for m in re.finditer(r"^#{1,6} (.+)$", doc.read_text(encoding="utf-8"), flags=re.M)}
+
+
+def test_references_into_docs_name_real_sections() -> None:
+    """Every "docs/<file>.md, '<section>'" in the code, tests, studies and templates names a heading of that file."""
+    refs = [
+        (p, m.group(1), " ".join(m.group(2).split()))
+        for p in SOURCES
+        for m in DOC_REFERENCE.finditer(p.read_text(encoding="utf-8"))
+    ]
+    assert len(refs) >= 10
+    missing = [
+        f"{p.relative_to(ROOT)}: docs/{doc}, '{sec}'"
+        for p, doc, sec in refs
+        if not (ROOT / "docs" / doc).is_file() or sec not in _headings(ROOT / "docs" / doc)
+    ]
+    assert missing == []
+
+
+def test_nothing_refers_outside_the_repository() -> None:
+    pattern = re.compile(r"DESIGN\.md|CONVENTIONS-internal|\.\./shared")
+    files = [*SOURCES, ROOT / "README.md", *(ROOT / "docs").glob("*.md")]
+    bad = [
+        str(p.relative_to(ROOT))
+        for p in files
+        if p.name != "test_readme.py" and pattern.search(p.read_text(encoding="utf-8"))
+    ]
+    assert bad == []

@@ -51,6 +51,7 @@ def _check_picture(path, leg_colors) -> np.ndarray:
     # every leg's colour (from the URDF materials) covers a visible area: same chromaticity, not grey
     chroma = _chromaticity(flat)
     saturated = (flat.max(axis=1) - flat.min(axis=1)) > 40
+    assert len(leg_colors) == 3
     for col in leg_colors:
         target = _chromaticity(np.asarray(col[:3], dtype=float)[None])[0]
         close = saturated & (np.abs(chroma - target).max(axis=1) < 0.06)
@@ -58,6 +59,8 @@ def _check_picture(path, leg_colors) -> np.ndarray:
     return img
 
 
+@pytest.mark.slow
+@pytest.mark.browser
 def test_recording_plays_in_chromium(tmp_path):
     if BROWSER is None:
         pytest.fail("CI is set but Chromium is missing: install the Debian package `chromium`")
@@ -66,7 +69,7 @@ def test_recording_plays_in_chromium(tmp_path):
     traj = eq30_trajectory(design, 1, t=np.arange(int(3.0 * fps) + 1) / fps)
     out = tmp_path / "anim.html"
     res = viz.record_design(design, traj, out, fps=fps)
-    assert res.n_frames == 91
+    assert res.n_frames == 91  # 3 s at 30 fps, both ends
     vm = viz.load_visual_model(design)
     _, scene = viz.recording_html(design, None, vm=vm)
     pictures = []

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import re
 import struct
 from pathlib import Path
 
 import numpy as np
 import pytest
+import references
+import snapshots
 
 from spm_pin.cli import main
 from spm_pin.commands.simulate import CSV_HEADER
@@ -52,10 +55,10 @@ def test_simulate_study_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert main(["simulate", str(STUDY), "--out", str(out)]) == 0
     header, table = _read_csv(out / "trajectory.csv")
     assert header == CSV_HEADER == "t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3"
-    assert table.shape == (341, 10)  # 0.17 s / 0.5 ms + 1
+    assert table.shape == (341, 10)  # 0.17 s / 0.5 ms + 1 (studies/wu2014-validation.toml)
     np.testing.assert_allclose(table[:, 0], 0.0005 * np.arange(341), atol=1e-12)
-    np.testing.assert_allclose(table[0, 4:7], [0.0, np.pi / 6, 0.0], atol=1e-9)
-    # constant input speeds (rad/s)
+    np.testing.assert_allclose(table[0, 4:7], [0.0, np.pi / 6, 0.0], atol=1e-9)  # Table 1
+    # constant input speeds (rad/s), Table 1
     np.testing.assert_allclose(
         np.diff(table[:, 1:4], axis=0) / 0.0005, np.tile([-6.0, -5.0, -7.0], (340, 1)), atol=1e-5
     )
@@ -69,13 +72,27 @@ def test_simulate_study_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[st
 
 
 def test_simulate_through_serial_singularity(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The reported serial singularity is where b_2 = (u_2 x v_2) . w_2 (Eq. 7b), computed here from the CSV's
+    inputs and orientation (Eqs. 1, 3, 5), changes sign; the CSV's rows close every loop."""
+    from spm_pin.config import design_from_config, load_toml
+
     out = tmp_path / "out"
     assert main(["simulate", str(_config(tmp_path, duration=0.3)), "--out", str(out)]) == 0
-    assert "leg 2 changes working mode +1 -> -1 at t = 0.21" in capsys.readouterr().out
+    printed = re.search(r"leg 2 changes working mode \+1 -> -1 at t = ([0-9.]+) s", capsys.readouterr().out)
+    assert printed is not None
     summary = json.loads((out / "summary.json").read_text())
     (ev,) = summary["serial_singularities"]
-    assert ev["leg"] == 2 and ev["time"] == pytest.approx(0.214, abs=5e-3)
     _, table = _read_csv(out / "trajectory.csv")
+    design = design_from_config(load_toml(STUDY))
+    Q = np.array([references.eq1_orientation(*row[4:7]) for row in table])
+    b, miss = references.serial_b_and_closure(design, Q, table[:, 1:4])
+    np.testing.assert_allclose(miss, 0.0, atol=1e-9)
+    flips = [(leg, k) for leg in range(3) for k in references.sign_changes(b[:, leg])]
+    assert len(flips) == 1 and flips[0][0] == 1  # leg 2, once
+    k = flips[0][1]
+    assert ev["leg"] == 2 and (ev["from_mode"], ev["to_mode"]) == (1, -1)
+    assert table[k, 0] <= ev["time"] <= table[k + 1, 0]
+    assert float(printed.group(1)) == pytest.approx(ev["time"], abs=5e-5)  # printed with 4 decimals
     # the platform angles stay smooth through the singularity (no jump)
     d2 = np.diff(table[:, 4:7], n=2, axis=0)
     assert np.max(np.abs(d2)) < 1e-4
@@ -85,12 +102,15 @@ def test_simulate_parallel_singularity_error_and_truncate(tmp_path: Path, capsys
     out = tmp_path / "out"
     assert main(["simulate", str(_config(tmp_path, duration=1.0)), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "parallel singularity at t = 0.86" in err
+    t_parallel = snapshots.snapshot("validation.parallel_singularity_time_s")  # spm_pin's own output (regression)
+    printed = re.search(r"parallel singularity at t = ([0-9.]+) s", err)
+    assert "\n" not in err and printed is not None
+    assert float(printed.group(1)) == pytest.approx(t_parallel, abs=0.01)
     assert not out.exists()
     cfg = _config(tmp_path, duration=1.0, on_singularity="truncate")
     assert main(["simulate", str(cfg), "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["parallel_singularity"]["time"] == pytest.approx(0.86, abs=0.01)
+    assert summary["parallel_singularity"]["time"] == pytest.approx(t_parallel, abs=0.01)
     assert summary["t_end"] < summary["parallel_singularity"]["time"]
 
 
@@ -154,7 +174,8 @@ def test_simulate_validation_without_simulation_section_fails_cleanly(
 
 
 def test_forward_replay_that_loses_the_motion_exits_3(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Coarse torque samples replayed open loop over a whole period cannot follow the motion (DESIGN.md 3b):
+    """Coarse torque samples replayed open loop over a whole period cannot follow the motion (docs/model.md,
+    'Forward dynamics': the external moment acts as a negative stiffness):
     the command says when it lost it and exits 3; a small PD on the inputs follows it."""
     flags = ["--alpha1", "47.2", "--alpha2", "91.7", "--beta", "88.4", "--a", "0.012", "--R", "0.1659"]
     out = tmp_path / "lost"

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 import pytest
+import references
+import snapshots
 
 from spm_pin.config import stiffness_settings
 from spm_pin.design import Design, Material
@@ -73,7 +75,7 @@ def beam_element(p0: np.ndarray, p1: np.ndarray, a: float, kappa: float = 1.2) -
     """12 x 12 global stiffness of a straight Timoshenko beam element, square section a.
 
     DOFs [u, r] per node, global axes."""
-    A, I, J = a * a, a**4 / 12.0, 0.1406 * a**4  # square section, Saint-Venant J (DESIGN.md section 4)
+    A, I, J = a * a, a**4 / 12.0, 0.1406 * a**4  # square section, Saint-Venant J (docs/model.md, 'Stiffness model')
     L = float(np.linalg.norm(p1 - p0))
     ex = (p1 - p0) / L
     tmp = np.array([0.0, 0.0, 1.0]) if abs(ex[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
@@ -209,23 +211,10 @@ def S6(R: float) -> np.ndarray:
 # ----------------------------------------------------------------------------------------- the arc
 @pytest.mark.parametrize("alpha_deg", [47.2, 91.7, 150.0])
 def test_arc_closed_form_matches_quadrature_of_the_section_resultants(alpha_deg: float) -> None:
-    """The closed-form integrals equal a Gauss-Legendre quadrature of the complementary energy density."""
+    """The closed-form integrals equal a Gauss-Legendre quadrature of the complementary energy density
+    (references.arc_compliance_quadrature)."""
     R, a, alpha = 0.15, 0.012, math.radians(alpha_deg)
-    A, I, J = a * a, a**4 / 12.0, 0.1406 * a**4
-    D = np.diag([1 / (E * A), 1.2 / (G * A), 1.2 / (G * A), 1 / (G * J), 1 / (E * I), 1 / (E * I)])
-    x, wq = np.polynomial.legendre.leggauss(40)
-    s_all = 0.5 * alpha * (x + 1.0)
-    C = np.zeros((6, 6))
-    for s, wk in zip(s_all, wq, strict=True):
-        p = R * np.array([math.cos(s), math.sin(s), 0.0])
-        Es = np.array(
-            [[-math.sin(s), math.cos(s), 0.0], [math.cos(s), math.sin(s), 0.0], [0.0, 0.0, 1.0]]
-        )  # t, n, b rows
-        Gam = np.zeros((6, 6))  # wrench at O -> [N, Vn, Vb, T, Mn, Mb]
-        Gam[:3, :3] = Es
-        Gam[3:, 3:] = Es
-        Gam[3:, :3] = -Es @ skew(p)  # M_p = M_O - p x F
-        C += Gam.T @ D @ Gam * R * wk * 0.5 * alpha
+    C = references.arc_compliance_quadrature(R, alpha, a, E, G)
     np.testing.assert_allclose(arc_compliance(R, alpha, a, E, G), C, rtol=1e-12, atol=1e-12 * np.abs(C).max())
 
 
@@ -487,31 +476,41 @@ def test_worst_deflections_equal_brute_force_over_the_moment_set(moment_set: str
 
 
 def test_box_exceeds_axes_and_strength_constraints() -> None:
+    """g5, g6 (Eq. 28) from their definition, g5 = max|translation| / eps_p - 1 and g6 = max|rotation| / eps_r - 1
+    (eps_p = 1 mm, eps_r = 0.0349 rad, m in the +-10 N m box: paper Sec. 5.2), with the deflections of a second
+    stiffness model (references.vjm_compliance: quadrature arc compliances, KKT leg assembly, every box corner)."""
     d = Design.from_degrees(*ID_I)
     grid = workspace_grid()
     box = worst_deflections(d, StiffnessSettings(), grid)
     axes = worst_deflections(d, StiffnessSettings(moment_set="axes"), grid)
     assert np.all(box.translation_m >= axes.translation_m) and np.all(box.rotation_rad >= axes.rotation_rad)
+    assert np.any(box.translation_m > axes.translation_m)  # the corners do load more than the axes
+    dx = references.worst_deflections_brute_force(references.vjm_compliance(d, grid), "box")  # (1440, 6)
     g5, g6 = strength_constraints(d, StiffnessSettings(), grid)
-    assert g5 == pytest.approx(box.translation_m.max() / 1e-3 - 1.0)
-    assert g6 == pytest.approx(box.rotation_rad.max() / 0.0349 - 1.0)
+    assert g5 == pytest.approx(dx[:, :3].max() / references.EPS_P - 1.0, rel=1e-9, abs=1e-9)
+    assert g6 == pytest.approx(dx[:, 3:].max() / references.EPS_R - 1.0, rel=1e-9, abs=1e-9)
+    # ID-I under "box" violates g5, not g6 (docs/validation.md, "The paper's designs (Table 5)"): both signs occur
+    assert g5 > 0.0 > g6
 
 
-@pytest.mark.parametrize(
-    ("params", "box_mm", "axes_mm"),
-    [(ID_I, 1.596, 0.9917), (ID_II, 1.837, 1.221), (ID_III, 2.027, 1.193)],
-)
-def test_table5_figures(params: tuple[float, ...], box_mm: float, axes_mm: float) -> None:
-    """Regression of the figures reported for the Table 5 designs (12 x 10 x 12 grid, tilt <= 45 deg);
-    DESIGN.md section 4 expects 1.6-2.0 mm under "box" and about 0.99 mm for ID-I under "axes"."""
+@pytest.mark.parametrize(("name", "params"), [("ID-I", ID_I), ("ID-II", ID_II), ("ID-III", ID_III)])
+def test_table5_figures(name: str, params: tuple[float, ...]) -> None:
+    """The worst translations of the Table 5 designs (12 x 10 x 12 grid, tilt <= 45 deg) quoted in
+    docs/validation.md, "The paper's designs (Table 5)": first against the second stiffness model of
+    references.vjm_compliance, then against the regression snapshot of spm_pin's own figures
+    (tests/snapshots/regression.json, at the tolerance of the quoted figures)."""
     d = Design.from_degrees(*params)
     grid = workspace_grid()
-    box = worst_deflections(d, StiffnessSettings(), grid)
-    axes = worst_deflections(d, StiffnessSettings(moment_set="axes"), grid)
-    assert box.translation_m.max() * 1e3 == pytest.approx(box_mm, rel=2e-3)
-    assert axes.translation_m.max() * 1e3 == pytest.approx(axes_mm, rel=2e-3)
-    g5_axes, _ = strength_constraints(d, StiffnessSettings(moment_set="axes"), grid)
-    assert (g5_axes <= 0.0) == (params == ID_I)
+    C_ref = references.vjm_compliance(d, grid)
+    for moment_set in ("box", "axes"):
+        res = worst_deflections(d, StiffnessSettings(moment_set=moment_set), grid)
+        ref = references.worst_deflections_brute_force(C_ref, moment_set)
+        np.testing.assert_allclose(res.translation_m, ref[:, :3].max(axis=0), rtol=1e-9)
+        np.testing.assert_allclose(res.rotation_rad, ref[:, 3:].max(axis=0), rtol=1e-9)
+        recorded = snapshots.snapshot(f"stiffness.max_translation_m.{name}.{moment_set}")
+        assert res.translation_m.max() == pytest.approx(recorded, rel=2e-3)
+        g5, _ = strength_constraints(d, StiffnessSettings(moment_set=moment_set), grid)
+        assert (g5 <= 0.0) == (ref[:, :3].max() <= references.EPS_P)
 
 
 # ----------------------------------------------------------------------------------------- errors

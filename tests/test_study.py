@@ -51,6 +51,28 @@ workers = 1
 
 NO_PICTURES = "\n[outputs]\nplots = false\nurdf = false\n"
 
+#: bounds around feasible designs (found by the quick study; alpha1 < 90 deg: one family, one population): a study
+#: in them has a feasible front, so its selected designs are written and the checks of a feasible front run
+FEASIBLE_BOUNDS = {
+    "alpha1": [54.0, 60.0],
+    "alpha2": [85.0, 91.0],
+    "beta": [80.0, 90.0],
+    "a": [0.016, 0.020],
+    "R": [0.140, 0.150],
+}
+
+
+def _with_bounds(text: str, bounds: dict[str, list[float]]) -> str:
+    """A study config (TOML text) with its [study.bounds] replaced by ``bounds``."""
+    cfg = tomllib.loads(text)
+    cfg["study"]["bounds"] = bounds
+    out = toml_text(cfg)
+    assert tomllib.loads(out)["study"]["bounds"] == bounds
+    return out
+
+
+TINY_FEASIBLE = _with_bounds(TINY, FEASIBLE_BOUNDS)
+
 
 def _write(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
     path = tmp_path / name
@@ -71,8 +93,10 @@ def _csv(path: Path) -> list[dict[str, str]]:
 
 
 def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """8 x 3 evaluations in bounds around feasible designs: the outputs, a feasible front that the history does not
+    dominate, the selected designs' folders, and no overwrite of a finished study."""
     out = tmp_path / "run"
-    assert cli.main(["study", "run", str(_write(tmp_path, TINY)), "--out", str(out)]) == 0
+    assert cli.main(["study", "run", str(_write(tmp_path, TINY_FEASIBLE)), "--out", str(out)]) == 0
     stdout = capsys.readouterr().out
     assert stdout.count("gen ") == 3 and "HV" in stdout
     for name in (
@@ -87,7 +111,7 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
     ):
         assert (out / name).is_file(), name
     cfg = tomllib.loads((out / "config.toml").read_text())
-    assert cfg["algorithm"]["population"] == 8 and cfg["study"]["bounds"]["beta"] == [60.0, 90.0]
+    assert cfg["algorithm"]["population"] == 8 and cfg["study"]["bounds"] == FEASIBLE_BOUNDS
     summary = json.loads((out / "summary.json").read_text())
     assert summary["seed"] == 7 and summary["evaluations"] == 24 and len(summary["hypervolume"]) == 3
     assert set(summary["versions"]) >= {"spm_pin", "pymoo", "pin", "numpy"}
@@ -95,32 +119,36 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
     history = _csv(out / "history.csv")
     assert len(history) == 24 and {r["generation"] for r in history} == {"1", "2", "3"}
     pareto = _csv(out / "pareto.csv")
-    assert pareto
     F = np.array([[float(r["mass_kg"]), float(r["mgci"])] for r in pareto])
+    assert len(F) >= 3  # enough for the two extremes and the knee
     assert len(non_dominated(F)) == len(F)
-    if summary["pareto_feasible"]:
-        assert all(r["feasible"] == "true" for r in pareto)
-        for r in pareto:
-            assert all(float(r[g]) <= 0.0 for g in ("g1", "g2", "g3", "g4", "g5", "g6", "g7"))
-            assert 60.0 <= float(r["beta_deg"]) <= 90.0
-        # no feasible evaluation of the history dominates the front
-        feas = np.array([[float(r["mass"]), float(r["mgci"])] for r in history if r["feasible"] == "true"])
-        for f in feas:
-            assert not np.any(np.all(f <= F, axis=1) & np.any(f < F, axis=1))
-        by_family = summary["fig11"]["by_family"]
-        low = sum(float(r["alpha1_deg"]) <= 90.0 for r in pareto)
-        assert (by_family["alpha1 <= 90"]["n_designs"], by_family["alpha1 > 90"]["n_designs"]) == (low, len(F) - low)
-        for sel in summary["selected"]:
-            folder = out / "designs" / sel["id"]
-            assert _png_size(folder / "torques.png")[0] > 300
-            assert (folder / "spm.urdf").read_text().lstrip().startswith("<?xml")
-            assert json.loads((folder / "evaluation.json").read_text())["feasible"] is True
-            assert "design" in tomllib.loads((folder / "design.toml").read_text())
+    assert summary["pareto_feasible"] is True and summary["pareto_size"] == len(F)
+    assert all(r["feasible"] == "true" for r in pareto)
+    for r in pareto:
+        assert all(float(r[g]) <= 0.0 for g in ("g1", "g2", "g3", "g4", "g5", "g6", "g7"))
+        for var, unit in (("alpha1", "deg"), ("alpha2", "deg"), ("beta", "deg"), ("a", "m"), ("R", "m")):
+            lo, hi = FEASIBLE_BOUNDS[var]
+            assert lo <= float(r[f"{var}_{unit}"]) <= hi
+    # no feasible evaluation of the history dominates the front (the front's own rows are among them)
+    feas = np.array([[float(r["mass"]), float(r["mgci"])] for r in history if r["feasible"] == "true"])
+    assert len(feas) >= len(F)
+    for f in feas:
+        assert not np.any(np.all(f <= F, axis=1) & np.any(f < F, axis=1))
+    by_family = summary["fig11"]["by_family"]
+    low = sum(float(r["alpha1_deg"]) <= 90.0 for r in pareto)
+    assert (by_family["alpha1 <= 90"]["n_designs"], by_family["alpha1 > 90"]["n_designs"]) == (low, len(F) - low)
+    assert sorted(sel["id"] for sel in summary["selected"]) == ["ID-I", "ID-II", "ID-III"]
+    for sel in summary["selected"]:
+        folder = out / "designs" / sel["id"]
+        assert _png_size(folder / "torques.png")[0] > 300
+        assert (folder / "spm.urdf").read_text().lstrip().startswith("<?xml")
+        assert json.loads((folder / "evaluation.json").read_text())["feasible"] is True
+        assert "design" in tomllib.loads((folder / "design.toml").read_text())
     for name in ("pareto.png", "scatter_matrix.png", "convergence.png"):
         w, h = _png_size(out / name)
         assert w > 300 and h > 300, name
     # an existing non-empty folder is never overwritten
-    assert cli.main(["study", "run", str(_write(tmp_path, TINY)), "--out", str(out)]) == 2
+    assert cli.main(["study", "run", str(_write(tmp_path, TINY_FEASIBLE)), "--out", str(out)]) == 2
     assert "not empty" in capsys.readouterr().err
     assert cli.main(["study", "resume", str(out)]) == 0
     assert "already complete" in capsys.readouterr().out
@@ -177,6 +205,7 @@ def _front(out: Path) -> bytes:
     return (out / "pareto.csv").read_bytes()
 
 
+@pytest.mark.cluster
 def test_backends_give_the_same_front(tmp_path: Path) -> None:
     cfg = _write(tmp_path, TINY + NO_PICTURES)
     fronts = {}
@@ -245,12 +274,13 @@ def test_missing_config_and_missing_checkpoint(tmp_path: Path, capsys: pytest.Ca
 def test_shipped_study_configs_validate() -> None:
     root = Path(__file__).resolve().parent.parent / "studies"
     full = StudyConfig.from_file(root / "wu2014-optimization.toml")
-    assert (full.algorithm.population, full.algorithm.generations) == (40, 200)
-    assert full.bounds.lower == (45.0, 45.0, 45.0, 0.005, 0.120)
+    assert (full.algorithm.population, full.algorithm.generations) == (40, 200)  # paper Table 3
+    assert full.bounds.lower == (45.0, 45.0, 45.0, 0.005, 0.120)  # paper Table 4
     assert full.bounds.upper == (135.0, 135.0, 90.0, 0.030, 0.300)
-    assert (
-        full.evaluation.workspace.n_phi * full.evaluation.workspace.n_tilt * full.evaluation.workspace.n_sigma == 1440
-    )
+    ws = (
+        full.evaluation.workspace
+    )  # the default 12 x 10 x 12 grid (docs/conventions.md, 'Orientation and angular velocity')
+    assert (ws.n_phi, ws.n_tilt, ws.n_sigma) == (12, 10, 12)
     assert full.evaluation.constraints.trajectory_samples >= 200
     quick = StudyConfig.from_file(root / "wu2014-quick.toml")
     assert quick.name == "wu2014-quick"
@@ -259,9 +289,16 @@ def test_shipped_study_configs_validate() -> None:
 
 
 def test_knee_and_extremes() -> None:
+    """ID-III the lightest design, ID-I the best MGCI, ID-II the knee: the design farthest from the line through the
+    two extremes in objectives normalized by them (docs/model.md, 'Search'), computed here."""
     F = np.array([[8.0, 0.75], [8.2, 0.5], [8.5, 0.47], [9.0, 0.46], [8.05, 0.7]])
     sel = {s.id: s.index for s in select_designs(F)}
-    assert sel["ID-III"] == 0 and sel["ID-I"] == 3 and sel["ID-II"] == 1
+    lightest, best = int(np.argmin(F[:, 0])), int(np.argmin(F[:, 1]))
+    Fn = (F - F.min(axis=0)) / (F.max(axis=0) - F.min(axis=0))  # the extremes at (0, 1) and (1, 0)
+    distance = (1.0 - Fn[:, 0] - Fn[:, 1]) / np.sqrt(2.0)  # below the line x + y = 1
+    knee = int(np.argmax(distance))
+    assert (lightest, best, knee) == (0, 3, 1)  # the inputs do exercise three distinct designs
+    assert sel["ID-III"] == lightest and sel["ID-I"] == best and sel["ID-II"] == knee
     one = select_designs(F[:1])
     assert [(s.id, s.index) for s in one] == [("ID-I", 0)]  # one design: selected once
     two = select_designs(F[[0, 3]])
@@ -282,6 +319,7 @@ def test_toml_writer_round_trips() -> None:
     assert tomllib.loads(toml_text(data, header="hello")) == data
 
 
+@pytest.mark.slow
 def test_quick_study_runs_end_to_end(tmp_path: Path) -> None:
     """The shipped quick study (timed in benchmarks/bench_study.py), posters off: it must run and find designs."""
     root = Path(__file__).resolve().parent.parent / "studies"
@@ -311,20 +349,23 @@ def test_study_records_the_selected_designs_and_writes_an_index(tmp_path: Path) 
     import re
 
     cfg = tmp_path / "vis.toml"
-    text = (Path(__file__).resolve().parent.parent / "studies" / "wu2014-quick.toml").read_text()
-    text = text.replace("population = 16", "population = 8").replace("generations = 15", "generations = 2")
-    text = text.replace("poster = true", "poster = false")
-    cfg.write_text(text)
+    quick = tomllib.loads((Path(__file__).resolve().parent.parent / "studies" / "wu2014-quick.toml").read_text())
+    quick["algorithm"].update(population=8, generations=2)
+    quick["visualization"].update(record=True, poster=False)
+    cfg.write_text(_with_bounds(toml_text(quick), FEASIBLE_BOUNDS))  # a feasible front: designs are selected
     out = tmp_path / "res"
     assert cli.main(["study", "run", str(cfg), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     index = (out / "index.html").read_text()
+    assert summary["pareto_feasible"] is True and len(summary["selected"]) >= 1
     for sel in summary["selected"]:
         anim = out / "designs" / sel["id"] / "anim.html"
         assert "anim.html" in sel["files"] and anim.stat().st_size > 100_000
         assert "<script" in anim.read_text()
         assert f"designs/{sel['id']}/anim.html" in index
-    for link in re.findall(r'(?:href|src)="([^"]+)"', index):
+    links = re.findall(r'(?:href|src)="([^"]+)"', index)
+    assert {f"designs/{sel['id']}/anim.html" for sel in summary["selected"]} <= set(links)
+    for link in links:
         assert not link.startswith(("http:", "https:", "/")), link
         assert (out / link).exists(), link
 
@@ -515,6 +556,7 @@ def test_family_split_search_keeps_each_family_in_its_half_and_fronts_their_unio
     while search.has_next():
         X = step(search)
         n_low = sum(len(a.off) for a in search.islands[:1])
+        assert 0 < n_low < len(X)  # both families proposed designs
         assert np.all(X[:n_low, 0] <= 90.0) and np.all(X[n_low:, 0] >= 90.0)
         trace.append(X)
         union = search.pop
@@ -753,6 +795,7 @@ def test_fig11_by_family_separates_trends_that_the_whole_front_mixes() -> None:
     by = fig11_by_family(X, F)
     assert whole > 0.5
     assert (by["alpha1 <= 90"]["n_designs"], by["alpha1 > 90"]["n_designs"]) == (4, 3)
+    assert set(FAMILIES) == set(by) and len(FAMILIES) == 2
     for label in FAMILIES:
         assert by[label]["paper_checks"]["mass_alpha1"]["value"] == pytest.approx(-1.0, abs=1e-12)
         assert by[label]["paper_checks"]["mass_mgci"]["value"] == pytest.approx(-1.0, abs=1e-12)

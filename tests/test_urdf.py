@@ -1,5 +1,6 @@
 """The URDF template and its rendering: validity (check_urdf, yourdfpy, Pinocchio), the frames of
-CONVENTIONS-internal.md, the inertials against DESIGN.md section 2, and the ``urdf export`` command.
+docs/conventions.md ('The kinematic tree and the loop cut', 'Joint names and joint angles'), the inertials against
+docs/conventions.md, 'Body frames', and the ``urdf export`` command.
 
 Expected values are computed here from the conventions' formulas, not with spm_pin.urdf.
 """
@@ -36,7 +37,7 @@ ETA = [0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0]
 ID_I = (47.2, 91.7, 88.4, 0.012, 0.1659)
 JOINTS = [f"leg{i}_{j}" for i in (1, 2, 3) for j in ("theta", "psi", "xi")]
 #: designs exercising the frames: ID-I; a Table 1-like geometry; sin(E) == 0.0 in floating point (alpha1 + alpha2/2 = 180 deg,
-#: where the rpy formula of CONVENTIONS-internal.md degenerates); sin(E) < 0; beta = 90 deg
+#: where the rpy of the body frames in the link frames, docs/conventions.md 'Body frames', degenerates); sin(E) < 0; beta = 90 deg
 DESIGNS = [
     ID_I,
     (60.0, 75.0, 75.0, 0.01, 0.2),
@@ -251,7 +252,9 @@ def test_distal_arc_geometry(id1: Design, id1_urdf: str) -> None:
     link = root.find("./link[@name='leg1_distal']")
     a1, a2, R = id1.alpha1, id1.alpha2, id1.R
     polar = []
-    for v in link.findall("visual"):
+    visuals = link.findall("visual")
+    assert len(visuals) > 1
+    for v in visuals:
         xyz = np.array([float(x) for x in v.find("origin").get("xyz").split()])
         assert xyz[0] == pytest.approx(0.0, abs=1e-15)
         assert np.linalg.norm(xyz) == pytest.approx(R, rel=1e-12)
@@ -326,7 +329,8 @@ def _expected_about_o(E: np.ndarray, principal: np.ndarray, mass: float, com_wor
 
 @pytest.mark.parametrize("which", ["derived", "explicit", "d2", "d3", "d4"])
 def test_body_inertias_about_o_world(which: str) -> None:
-    """Inertia about O in world axes at q = 0 against the one built from (e_x, e_y, e_z) (DESIGN.md sec. 2)."""
+    """Inertia about O in world axes at q = 0 against the one built from (e_x, e_y, e_z) (docs/conventions.md,
+    'Body frames')."""
     if which == "derived":
         d = design_of(ID_I)
     elif which == "explicit":
@@ -393,7 +397,7 @@ def test_full_inertia_tensors(params: tuple) -> None:
 
 
 def _loop_q(d: Design, Q: np.ndarray, theta: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Pinocchio q from a mechanism state, as CONVENTIONS-internal.md defines it."""
+    """Pinocchio q from a mechanism state, as docs/conventions.md, 'Joint names and joint angles' defines it."""
     a1, a2, b = d.alpha1, d.alpha2, d.beta
     eps = a1 + a2 + b - math.pi
     v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
@@ -453,8 +457,9 @@ def _template_defaults() -> dict[str, str]:
 def test_template_defaults_are_id1_derived() -> None:
     """Every arg has a default; the defaults are design ID-I with its derived mass model."""
     defaults = _template_defaults()
-    assert all(v not in (None, "") for v in defaults.values())
-    mp = mass_properties(design_of(ID_I))
+    assert len(defaults) > 30 and all(v not in (None, "") for v in defaults.values())
+    d1 = design_of(ID_I)
+    mp = mass_properties(d1)
     want = {
         "alpha1": 47.2,
         "alpha2": 91.7,

@@ -86,12 +86,17 @@ def test_scene_loads_and_every_body_has_a_visual(id1_vm):
     model, geoms = id1_vm.model, id1_vm.visual_model
     with_visual = {g.parentJoint for g in geoms.geometryObjects}
     assert 0 in with_visual, "the base (guide) has no visual"
-    for j in range(1, model.njoints):
-        # the stubs of legs 2, 3 carry a numerical placeholder mass (1e-8 kg): not bodies
-        if model.inertias[j].mass > 1e-6:
-            assert j in with_visual, f"body on joint {model.names[j]} (mass {model.inertias[j].mass}) has no visual"
+    # the bodies: three sliding units, three distal links and the platform (on leg1_xi); the stubs of legs 2, 3
+    # carry a numerical placeholder mass (1e-8 kg) and are not bodies
+    # (docs/conventions.md, 'The kinematic tree and the loop cut')
+    bodies = [f"leg{i}_{k}" for i in (1, 2, 3) for k in ("theta", "psi")] + ["leg1_xi"]
+    massive = [model.names[j] for j in range(1, model.njoints) if model.inertias[j].mass > 1e-6]
+    assert sorted(massive) == sorted(bodies)
+    for name in bodies:
+        assert model.getJointId(name) in with_visual, f"body on joint {name} has no visual"
     # every geometry became a meshcat object under its joint's node
     objects = {c["path"] for c in window.commands if c["type"] == "set_object"}
+    assert len(geoms.geometryObjects) > len(bodies)
     for g in geoms.geometryObjects:
         assert f"/meshcat/{viz.VISUALS}/{model.names[g.parentJoint]}/{g.name}" in objects
     # joint axes u, v, w of each leg and the frame at O
@@ -141,6 +146,8 @@ def test_animation_poses_follow_the_kinematics(id1_vm):
         # node placement x local placement of every visual = Pinocchio's geometry placement
         pin.forwardKinematics(model, data, frames.q[k])
         pin.updateGeometryPlacements(model, data, geoms, gdata)
+        n_distal = sum(model.names[g.parentJoint].endswith("_psi") for g in geoms.geometryObjects)
+        assert n_distal >= 3  # the in-plane check below runs on every leg's distal visuals
         for gid, g in enumerate(geoms.geometryObjects):
             jname = model.names[g.parentJoint]
             node = f"/meshcat/{viz.VISUALS}/{jname}"

@@ -83,6 +83,9 @@ def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]
     return design_from_table(table, cfg.get("mass"), cfg.get("stiffness")), cfg
 
 
-def simulation_of(cfg: dict[str, Any]) -> SimulationSettings | None:
-    """The config's [simulation] settings, or None when it has no such section."""
-    return simulation_settings(cfg["simulation"]) if "simulation" in cfg else None
+def simulation_of(cfg: dict[str, Any], trajectory: str) -> SimulationSettings | None:
+    """The config's [simulation] settings when ``trajectory`` is ``"validation"`` and the section exists, else
+    None (the section is read only by the motion that uses it)."""
+    if trajectory != "validation" or "simulation" not in cfg:
+        return None
+    return simulation_settings(cfg["simulation"])

@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--size", f"W and H must lie in [16, 8192] px, got {w} {h}")
     design, cfg = design_and_config(args)
     trajectory, slowdown = scenario_motion(
-        design, simulation_of(cfg), args.trajectory, fps=args.fps, slowdown=args.slowdown
+        design, simulation_of(cfg, args.trajectory), args.trajectory, fps=args.fps, slowdown=args.slowdown
     )
     span = float(trajectory.t[-1] - trajectory.t[0])
     if args.duration is not None and args.duration > span + 1e-9:

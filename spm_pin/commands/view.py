@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
 
     design, cfg = design_and_config(args)
     trajectory, slowdown = scenario_motion(
-        design, simulation_of(cfg), args.trajectory, fps=args.fps, slowdown=args.slowdown
+        design, simulation_of(cfg, args.trajectory), args.trajectory, fps=args.fps, slowdown=args.slowdown
     )
     vm = load_visual_model(design)
     frames = motion_frames(vm, trajectory.t, trajectory.Q, trajectory.theta_in, fps=args.fps, slowdown=slowdown)

@@ -1,7 +1,7 @@
 """Compliance of a curved link (paper Appendix B): a uniform circular-arc beam of square section, by
 Castigliano's theorem over its elements.
 
-Twists [translation; rotation], wrenches [force; moment], about the centre O; docs/model.md, 'Stiffness'.
+Twists [translation; rotation], wrenches [force; moment], about the centre O; docs/model.md, 'Stiffness model'.
 """
 
 from __future__ import annotations
