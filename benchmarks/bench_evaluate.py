@@ -11,11 +11,15 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
+from spm_pin.config import StudyConfig
 from spm_pin.evaluate import EvaluationSettings, Evaluator, trajectory_torques_1thread
 from spm_pin.paper import TABLE4, TABLE5
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _ms(fn, repeat: int) -> float:
@@ -61,6 +65,22 @@ def main() -> None:
     print(f"  deflections (g5, g6)       {_ms(lambda: ev.deflections(d), 50):.3f} ms")
     print(
         f"  torques, both trajectories {_ms(lambda: [trajectory_torques_1thread(d, k, 200, (5, 5, 5)) for k in (1, 2)], 50):.3f} ms"
+    )
+    # a general SPM: no z-symmetry, every one of the 1,440 grid points is computed (g1, g3-g7), under the
+    # settings of studies/general-optimization.toml, for a feasible design that study found
+    cfg = StudyConfig.from_file(ROOT / "studies" / "general-optimization.toml")
+    ev_g = Evaluator(cfg.evaluation, cfg.template)
+    x_g = np.array([90.0, 87.31, 45.0, 0.0146, 0.155, 51.94])
+    gen = [x_g + 1e-7 * k for k in range(40)]
+    e_g = ev_g.evaluate_variables(gen[0])
+    t_gen = []
+    for x in gen:
+        t = time.perf_counter()
+        ev_g.evaluate_variables(x)
+        t_gen.append(time.perf_counter() - t)
+    print(
+        f"general SPM ({ev_g.n_classes} grid points, feasible: {e_g.feasible}, constraints "
+        f"{', '.join(e_g.active)}): median {1e3 * statistics.median(t_gen):.2f} ms over {len(t_gen)}"
     )
 
 

@@ -4,8 +4,9 @@ Body frames (docs/conventions.md, 'Body frames'), all with origin at O:
 - platform: the columns of Q; COM at R cos(beta) on its z axis;
 - distal link: e_x = bisector of v and w, e_z = v x w / |v x w|, e_y = e_z x e_x (the right-handed
   form of Eq. 16); COM at xbar_2 e_x;
-- sliding unit: e_x = h = (u + v)/|u + v|, e_z = u x v / |u x v|, e_y = e_z x e_x; the curved link lies
-  in its x-y plane, from u (at -alpha1/2) to v (at +alpha1/2).
+- proximal body (the sliding unit of a coaxial SPM, the proximal link of a general one): e_x = h =
+  (u + v)/|u + v|, e_z = u x v / |u x v|, e_y = e_z x e_x; the curved link lies in its x-y plane, from u
+  (at -alpha1/2) to v (at +alpha1/2).
 A curved link lies in the x-y plane of its frame, symmetric about e_x, from angle -alpha/2 to +alpha/2.
 """
 
@@ -71,7 +72,9 @@ class MassProperties:
     """Mass properties of the three body types of a design (all legs are identical).
 
     Attributes:
-        platform, distal, slider: the bodies, in their body frames.
+        platform, distal: the bodies, in their body frames.
+        slider: the proximal body (sliding unit of a coaxial SPM, proximal link of a general one), with the
+            actuator's rotor inertia about u_i.
     """
 
     platform: BodyInertia
@@ -79,8 +82,13 @@ class MassProperties:
     slider: BodyInertia
 
     @property
+    def proximal(self) -> BodyInertia:
+        """The proximal body (the same as :attr:`slider`)."""
+        return self.slider
+
+    @property
     def total(self) -> float:
-        """m_spm = m_p + 3 m_l + 3 m_s (Eq. 20) [kg]."""
+        """m_spm = m_p + 3 m_l + 3 m_s (Eq. 20) [kg]: the moving mass (motors on the base do not count)."""
         return self.platform.mass + 3.0 * self.distal.mass + 3.0 * self.slider.mass
 
 
@@ -155,18 +163,34 @@ def platform_plate(design: Design) -> BodyInertia:
 
 
 def _explicit(body: BodyMass, com: Array, fallback: Array) -> BodyInertia:
-    inertia = np.diag(body.inertia) if body.inertia is not None else np.diag(fallback)
-    return BodyInertia(body.mass, com, inertia)
+    """A body given by the user: its COM (or ``com``) and its tensor (or the principal ``fallback``)."""
+    inertia = np.array(body.tensor) if body.inertia is not None else np.diag(fallback)
+    c = np.asarray(body.com, dtype=float) if body.com is not None else com
+    return BodyInertia(body.mass, c, inertia)
+
+
+def _with_rotor(body: BodyInertia, design: Design) -> BodyInertia:
+    """The proximal body with the reflected rotor inertia J about u_i added (J u u^T; u_i in the body frame
+    is (cos(alpha1/2), -sin(alpha1/2), 0)). The rotor adds inertia, not mass: the body's COM and the
+    parallel-axis terms stay as they are."""
+    J = design.mass.rotor_inertia
+    if J == 0.0:
+        return body
+    u_b = np.array([math.cos(design.alpha1 / 2.0), -math.sin(design.alpha1 / 2.0), 0.0])
+    return BodyInertia(body.mass, body.com, body.inertia + J * np.outer(u_b, u_b))
 
 
 def mass_properties(design: Design) -> MassProperties:
     """The bodies' mass properties of a design, from its explicit values or the derived model.
 
-    Derived model (paper Sec. 5.2; docs/model.md, 'Derived model'): steel distal link of square section a;
-    sliding unit lumped at R v_i (or ``sliding_unit.radius`` along v_i) with an isotropic inertia
-    of the given radius of gyration; triangular plate platform (:func:`platform_plate`).
-    Explicit model (e.g. paper Table 2): the given masses and principal inertias; a body given
-    without inertia is a thin circular arc (links) of radius R.
+    Derived model (paper Sec. 5.2; docs/model.md, 'Derived model'): steel distal links of square section a;
+    for a coaxial SPM the sliding unit lumped at R v_i (or ``sliding_unit.radius`` along v_i) with an
+    isotropic inertia of the given radius of gyration, for a general SPM a steel proximal link of section a
+    (its motor sits on the base); triangular plate platform (:func:`platform_plate`).
+    Explicit model (e.g. paper Table 2, or a CAD model): the given masses, COMs and inertia tensors; a body
+    given without inertia is a thin circular arc (links) of radius R or the scaled plate (platform), and
+    without a COM it sits where the derived model puts it.
+    The rotor inertia ``mass.rotor_inertia`` is added to the proximal body about u_i in both cases.
     """
     R, a1, a2 = design.R, design.alpha1, design.alpha2
     mm = design.mass
@@ -176,28 +200,36 @@ def mass_properties(design: Design) -> MassProperties:
             plate = platform_plate(design)
             ip = np.diag(plate.inertia) * (mm.platform.mass / plate.mass)
         else:
-            ip = np.asarray(mm.platform.inertia)
-        platform = BodyInertia(mm.platform.mass, np.array([0.0, 0.0, R * math.cos(design.beta)]), np.diag(ip))
+            ip = np.diag(np.array(mm.platform.tensor))
+        platform = _explicit(mm.platform, np.array([0.0, 0.0, R * math.cos(design.beta)]), ip)
         distal = _explicit(
             mm.distal, np.array([arc_com_distance(R, a2), 0.0, 0.0]), arc_inertia_com(mm.distal.mass, R, a2)
         )
         slider = _explicit(
             mm.proximal, np.array([arc_com_distance(R, a1), 0.0, 0.0]), arc_inertia_com(mm.proximal.mass, R, a1)
         )
-        return MassProperties(platform, distal, slider)
+        return MassProperties(platform, distal, _with_rotor(slider, design))
     m_l = arc_mass(design.material.density, design.a, R, a2)
     distal = BodyInertia(
         m_l, np.array([arc_com_distance(R, a2, design.a), 0.0, 0.0]), np.diag(arc_inertia_com(m_l, R, a2, design.a))
     )
-    su = mm.sliding_unit
-    rad = R if su.radius is None else su.radius
-    # v_i = cos(alpha1/2) e_x + sin(alpha1/2) e_y in the sliding unit's frame
-    slider = BodyInertia(
-        su.mass,
-        rad * np.array([math.cos(a1 / 2.0), math.sin(a1 / 2.0), 0.0]),
-        su.mass * su.gyration_radius**2 * np.eye(3),
-    )
-    return MassProperties(platform_plate(design), distal, slider)
+    if design.is_coaxial:
+        su = mm.sliding_unit
+        rad = R if su.radius is None else su.radius
+        # v_i = cos(alpha1/2) e_x + sin(alpha1/2) e_y in the sliding unit's frame
+        slider = BodyInertia(
+            su.mass,
+            rad * np.array([math.cos(a1 / 2.0), math.sin(a1 / 2.0), 0.0]),
+            su.mass * su.gyration_radius**2 * np.eye(3),
+        )
+    else:
+        m_p = arc_mass(design.material.density, design.a, R, a1)
+        slider = BodyInertia(
+            m_p,
+            np.array([arc_com_distance(R, a1, design.a), 0.0, 0.0]),
+            np.diag(arc_inertia_com(m_p, R, a1, design.a)),
+        )
+    return MassProperties(platform_plate(design), distal, _with_rotor(slider, design))
 
 
 def total_mass(design: Design) -> float:

@@ -2,7 +2,8 @@
 
 The kinematic tree, link and joint names and frames are those of docs/conventions.md, 'The kinematic tree and
 the loop cut' (the same as the programmatic Pinocchio model): 9 revolute joints ``leg{i}_theta``,
-``leg{i}_psi``, ``leg{i}_xi`` (nq = nv = 9 in Pinocchio), links ``base``, ``leg{i}_slider``,
+``leg{i}_psi``, ``leg{i}_xi`` (nq = nv = 9 in Pinocchio), links ``base``, ``leg{i}_slider`` (coaxial) or
+``leg{i}_proximal`` (general),
 ``leg{i}_distal``, ``platform``, ``leg{2,3}_stub`` (negligible inertia, see :data:`STUB_MASS`), and the
 loop-closure frames ``closure{i}_platform`` / ``closure{i}_stub`` (links without inertial on fixed joints
 ``closure{i}_platform_joint`` / ``closure{i}_stub_joint``).
@@ -18,7 +19,6 @@ state, so rendering is serialized with a lock.
 from __future__ import annotations
 
 import importlib.resources
-import math
 import threading
 import xml.dom.minidom
 from collections.abc import Mapping
@@ -71,32 +71,19 @@ def xacro_arguments(design: Design) -> dict[str, str]:
     """The template's arguments for a design: geometry (degrees, metres) and mass properties (SI).
 
     Raises:
-        AssemblyError: the mass model puts a COM where the template's conventions cannot (the platform
-            COM off its z axis at R cos(beta), the distal COM off its e_x axis).
         ConfigError: an inertia tensor is not symmetric positive definite.
     """
     mp = mass_properties(design)
     deg = design.degrees
     args = {k: _num(deg[k]) for k in ("alpha1", "alpha2", "beta", "a", "R")}
-
-    p = mp.platform
-    z_p = design.R * math.cos(design.beta)
-    if not np.allclose(p.com, [0.0, 0.0, z_p], rtol=0.0, atol=1e-12 * max(design.R, 1.0)):
-        raise AssemblyError(f"platform COM {p.com.tolist()} m is not at (0, 0, R cos beta) = (0, 0, {z_p:.6g})")
-    d = mp.distal
-    if abs(d.com[1]) > 1e-12 or abs(d.com[2]) > 1e-12:
-        raise AssemblyError(f"distal link COM {d.com.tolist()} m is not on its e_x axis")
-    s = mp.slider
-
-    args["platform_mass"] = _num(p.mass)
-    args.update(_tensor_args("platform", p))
-    args["distal_mass"] = _num(d.mass)
-    args["distal_com"] = _num(d.com[0])
-    args.update(_tensor_args("distal", d))
-    args["slider_mass"] = _num(s.mass)
-    for k, c in zip("xyz", s.com, strict=True):
-        args[f"slider_com_{k}"] = _num(c)
-    args.update(_tensor_args("slider", s))
+    if not design.is_coaxial:
+        args["architecture"] = design.architecture
+        args["gamma"] = _num(deg["gamma"])
+    for prefix, body in (("platform", mp.platform), ("distal", mp.distal), ("slider", mp.slider)):
+        args[f"{prefix}_mass"] = _num(body.mass)
+        for k, c in zip("xyz", body.com, strict=True):
+            args[f"{prefix}_com_{k}"] = _num(c)
+        args.update(_tensor_args(prefix, body))
     args["stub_mass"] = _num(STUB_MASS)
     args["stub_inertia"] = _num(STUB_INERTIA)
     return args
@@ -134,7 +121,9 @@ def urdf_string(design: Design) -> str:
     """
     deg = design.degrees
     header = (
-        f"spm_pin {__version__}: coaxial SPM, alpha1 = {deg['alpha1']:.6g} deg, alpha2 = {deg['alpha2']:.6g} deg, "
+        f"spm_pin {__version__}: {design.architecture} SPM, "
+        + (f"gamma = {deg['gamma']:.6g} deg, " if "gamma" in deg else "")
+        + f"alpha1 = {deg['alpha1']:.6g} deg, alpha2 = {deg['alpha2']:.6g} deg, "
         f"beta = {deg['beta']:.6g} deg, a = {design.a:.6g} m, R = {design.R:.6g} m; generated from "
         f"urdf_templates/{TEMPLATE_PATH.name}, do not edit"
     )

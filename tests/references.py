@@ -4,9 +4,9 @@ Each helper solves the same problem as a function of spm_pin by another route, s
 the two can fail when either is wrong. Equation numbers are those of Wu, Caro, Bai, Kepler (2014); frames and
 orderings are those of docs/conventions.md.
 
-What they take from spm_pin: the inverse kinematics (checked against a root finder in tests/test_kinematics.py)
-and the mass properties (checked against volume integrals in tests/test_inertia.py). Nothing here calls
-spm_pin.dynamics or spm_pin.stiffness.
+What they take from spm_pin: the inverse kinematics (checked against a root finder in
+tests/test_kinematics.py) and the mass properties (checked against volume integrals in tests/test_inertia.py).
+Nothing here calls spm_pin.dynamics or spm_pin.stiffness.
 """
 
 from __future__ import annotations
@@ -34,8 +34,8 @@ G_VEC = np.array([0.0, 0.0, -9.81])
 def leg_joint_rates(v: Array, w: Array, omega: Array) -> Array:
     """Joint rates [theta_dot_i, psi_dot_i, xi_dot_i] of each leg for a platform angular velocity.
 
-    Solves omega = theta_dot u + psi_dot v + xi_dot w (Eq. 13) per leg as a 3 x 3 linear system (spm_pin uses the cross-product formulas
-    of :func:`spm_pin.kinematics.leg_rates_given_inputs`); psi_dot equals Eq. 14.
+    Solves omega = theta_dot u + psi_dot v + xi_dot w (Eq. 13) per leg as a 3 x 3 linear system (spm_pin uses
+    the cross-product formulas of :func:`spm_pin.kinematics.leg_rates_given_inputs`); psi_dot equals Eq. 14.
     v, w: (n, 3, 3); omega: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
     """
     M = np.stack([np.broadcast_to(U_AXES, v.shape), v, w], axis=-1)  # (n, leg, xyz, joint)
@@ -70,22 +70,42 @@ def eq1_orientation(phi: float, tilt: float, sigma: float) -> Array:
     return rz(phi) @ ry(tilt) @ rz(sigma - phi)
 
 
+def eq2_u(eta: float, gamma: float) -> Array:
+    """u_i = [-sin eta_i sin gamma, cos eta_i sin gamma, -cos gamma] (Eq. 2) -> (3,)."""
+    return np.array([-math.sin(eta) * math.sin(gamma), math.cos(eta) * math.sin(gamma), -math.cos(gamma)])
+
+
+def eq3_v(eta: float, gamma: float, alpha1: float, theta: float) -> Array:
+    """v_i of Eq. 3 as printed (any gamma) -> (3,)."""
+    se, ce, sg, cg = math.sin(eta), math.cos(eta), math.sin(gamma), math.cos(gamma)
+    s1, c1, st, ct = math.sin(alpha1), math.cos(alpha1), math.sin(theta), math.cos(theta)
+    return np.array(
+        [
+            -se * sg * c1 + (ce * st - se * cg * ct) * s1,
+            ce * sg * c1 + (se * st + ce * cg * ct) * s1,
+            -cg * c1 + sg * ct * s1,
+        ]
+    )
+
+
+def eq5_w_star(eta: float, beta: float) -> Array:
+    """w_i* = [-sin eta_i sin beta, cos eta_i sin beta, cos beta] (Eq. 5) -> (3,)."""
+    return np.array([-math.sin(eta) * math.sin(beta), math.cos(eta) * math.sin(beta), math.cos(beta)])
+
+
+def u_of(design: Design) -> Array:
+    """The three u_i of a design (Eq. 2) -> (3, 3) [leg, xyz]."""
+    return np.array([eq2_u(2.0 * i * math.pi / 3.0, design.gamma) for i in range(3)])
+
+
 def leg_axes_eq2_5(design: Design, Q: Array, theta_in: Array) -> tuple[Array, Array, Array]:
-    """u_i, v_i, w_i of the three legs (Eqs. 2, 3, 5 with gamma = 0) for one state -> three (3, 3) [leg, xyz]."""
+    """u_i, v_i, w_i of the three legs (Eqs. 2, 3, 4, 5) at one state -> three (3, 3) [leg, xyz]."""
     u, v, w = [], [], []
     for i in range(3):
         eta = 2.0 * i * math.pi / 3.0
-        th = float(theta_in[i])
-        u.append([0.0, 0.0, -1.0])  # Eq. 2
-        v.append(  # Eq. 3
-            [
-                math.sin(th - eta) * math.sin(design.alpha1),
-                math.cos(th - eta) * math.sin(design.alpha1),
-                -math.cos(design.alpha1),
-            ]
-        )
-        w_star = [-math.sin(eta) * math.sin(design.beta), math.cos(eta) * math.sin(design.beta), math.cos(design.beta)]
-        w.append(Q @ np.array(w_star))  # Eqs. 4, 5
+        u.append(eq2_u(eta, design.gamma))
+        v.append(eq3_v(eta, design.gamma, design.alpha1, float(theta_in[i])))
+        w.append(Q @ eq5_w_star(eta, design.beta))  # Eqs. 4, 5
     return np.array(u), np.array(v), np.array(w)
 
 
@@ -138,15 +158,16 @@ def _eq30_bodies(design: Design, which: int, t: float) -> list[tuple[Array, Arra
     ang, rate = eq30_angles(which, t)
     Q = eq1_orientation(*ang)
     ik = K.inverse_kinematics(design, Q[None])
-    v, w, u = ik.v[0], ik.w[0], U_AXES[0]
+    v, w, uu = ik.v[0], ik.w[0], u_of(design)
     omega = eq9_rate_map(ang[0], ang[1]) @ rate  # Eq. 9
     A = np.cross(v, w)  # Eq. 7a
-    b = np.array([np.cross(u, v[i]) @ w[i] for i in range(3)])  # Eq. 7b
+    b = np.array([np.cross(uu[i], v[i]) @ w[i] for i in range(3)])  # Eq. 7b
     Jinv = np.linalg.solve(A, np.diag(b))  # d omega / d theta_dot
     theta_dot = (A @ omega) / b  # Eq. 8
     mp = mass_properties(design)
     out = [(omega, Jinv, Q, mp.platform)]
     for i in range(3):
+        u = uu[i]
         j_psi = np.cross(u, w[i]) / (np.cross(u, w[i]) @ v[i])  # Eq. 14
         psi_dot = j_psi @ omega
         e_i = np.eye(3)[i]
@@ -182,7 +203,8 @@ def static_torques(design: Design, Q: Array, m: Array) -> Array:
     ik = K.inverse_kinematics(design, Q[None])
     v, w = ik.v[0], ik.w[0]
     A = np.cross(v, w)
-    b = np.array([np.cross(U_AXES[i], v[i]) @ w[i] for i in range(3)])
+    uu = u_of(design)
+    b = np.array([np.cross(uu[i], v[i]) @ w[i] for i in range(3)])
     return np.linalg.solve((A / b[:, None]).T, m)
 
 
@@ -214,8 +236,9 @@ def arc_compliance_quadrature(
     R: float, alpha: float, a: float, E: float = STEEL_E, G: float = STEEL_G, n: int = 40
 ) -> Array:
     """6 x 6 compliance, about O, of a circular arc (radius R, angle alpha, square section a) clamped at R e_x
-    and loaded at R [cos alpha, sin alpha, 0]: a Gauss-Legendre quadrature of the complementary energy density of
-    the section resultants [N, V_n, V_b, T, M_n, M_b] (Castigliano). [translation; rotation] per [F; M_O]."""
+    and loaded at R [cos alpha, sin alpha, 0]: a Gauss-Legendre quadrature of the complementary energy density
+    of the section resultants [N, V_n, V_b, T, M_n, M_b] (Castigliano).
+    [translation; rotation] per [F; M_O]."""
     A, I, J = a * a, a**4 / 12.0, 0.1406 * a**4
     D = np.diag([1 / (E * A), 1.2 / (G * A), 1.2 / (G * A), 1 / (G * J), 1 / (E * I), 1 / (E * I)])
     x, wq = np.polynomial.legendre.leggauss(n)
@@ -247,8 +270,8 @@ def _link_in_base(C_local: Array, start: Array, end: Array) -> Array:
 def vjm_compliance(design: Design, orientations: Array, k_act: float = K_ACT) -> Array:
     """Mechanism compliance about O, [translation; rotation] per [F; M] (Eq. 27), by the virtual-joint method
     assembled here: per leg C_leg = s s^T / k_act + C_L1 + C_L2 (s = [0; u_i], links from
-    :func:`arc_compliance_quadrature`), leg stiffness the top-left block of [[C_leg, J_q], [J_q^T, 0]]^-1 with the
-    passive twists J_q = [[0; v_i], [0; w_i]] (Eq. B.2), K = sum of the legs (Eq. B.1), C = K^-1.
+    :func:`arc_compliance_quadrature`), leg stiffness the top-left block of [[C_leg, J_q], [J_q^T, 0]]^-1 with
+    the passive twists J_q = [[0; v_i], [0; w_i]] (Eq. B.2), K = sum of the legs (Eq. B.1), C = K^-1.
 
     orientations: (n, 3) (phi, tilt, sigma) [rad] -> (n, 6, 6)."""
     ori = np.atleast_2d(np.asarray(orientations, dtype=float))
@@ -260,7 +283,7 @@ def vjm_compliance(design: Design, orientations: Array, k_act: float = K_ACT) ->
     zeros = np.zeros((n, 3))
     stiffness = np.zeros((n, 6, 6))
     for i in range(3):
-        u = np.broadcast_to(U_AXES[i], (n, 3))
+        u = np.broadcast_to(u_of(design)[i], (n, 3))
         v, w = ik.v[:, i], ik.w[:, i]
         c_leg = _link_in_base(C1, u, v) + _link_in_base(C2, v, w)
         if math.isfinite(k_act):
@@ -275,8 +298,8 @@ def vjm_compliance(design: Design, orientations: Array, k_act: float = K_ACT) ->
 
 
 def worst_deflections_brute_force(C: Array, moment_set: str, moment_max: float = MOMENT_MAX) -> Array:
-    """|Delta x| = |C [0; m]| (Eq. 27), maximum over the moments (every corner of the box |m_k| <= moment_max for
-    "box", +-moment_max about one axis at a time for "axes") -> (n, 6) per component."""
+    """|Delta x| = |C [0; m]| (Eq. 27), maximum over the moments (every corner of the box |m_k| <= moment_max
+    for "box", +-moment_max about one axis at a time for "axes") -> (n, 6) per component."""
     if moment_set == "box":
         moments = moment_max * np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     else:

@@ -84,7 +84,7 @@ def test_successful_write_replaces_the_file_with_the_usual_mode(tmp_path: Path) 
     assert _listing(target.parent) == ["a.txt"]
 
 
-# ------------------------------------------------------------------------------------------------ real writers
+# ----------------------------------------------------------------------------------------------- real writers
 def _fail_half_way_in_write_text(monkeypatch: pytest.MonkeyPatch, target: Path, sizes: list[int]) -> None:
     """Path.write_text of the temporary file of ``target`` writes half of the text, then the disk is full."""
     real = Path.write_text

@@ -187,8 +187,8 @@ def test_static_part_dominates_the_eq30_torques() -> None:
     """ID-I along Eq. 30 with m = [5, 5, 5] N m (docs/validation.md, 'Dynamics'): max|J^-T m| / tau_a_max is a
     regression snapshot of spm_pin's own output (tests/snapshots/regression.json; 0.977 and 0.984); as a
     squared-norm share sum|J^-T m|^2 / (sum|J^-T m|^2 + sum|tau_dyn|^2) it is 0.9987 and 0.9980, so the static
-    part is > 99 % of the torque only in the mean-square sense; the dynamic part reaches 0.38 / 0.42 N m (about
-    7 % of the peak). The torques themselves are checked against the virtual-power reference above."""
+    part is > 99 % of the torque only in the mean-square sense; the dynamic part reaches 0.38 / 0.42 N m
+    (about 7 % of the peak). The torques themselves are checked against the virtual-power reference above."""
     d = _id1()
     for which in (1, 2):
         peak_share = snapshots.snapshot(f"dynamics.eq30_static_peak_share.ID-I.trajectory{which}")
@@ -325,11 +325,11 @@ def test_simulation_settings_parsing() -> None:
 
 
 def test_validation_serial_singularity_of_leg2() -> None:
-    """Table 1's motion (docs/validation.md, 'The validation motion (Sec. 5.1)'): leg 2 reaches b_2 = 0 (0.2139 s);
-    the event is checked against b_i = (u_i x v_i) . w_i (Eq. 7b) computed here from Eqs. 3, 5 along the tracked
-    motion, whose loops are checked closed with the same formulas (so it is the motion the inputs drive). The
-    tracked motion stays continuous through it; a parallel singularity stops the motion later (its time is a
-    regression snapshot, tests/snapshots/regression.json)."""
+    """Table 1's motion (docs/validation.md, 'The validation motion (Sec. 5.1)'): leg 2 reaches b_2 = 0
+    (0.2139 s); the event is checked against b_i = (u_i x v_i) . w_i (Eq. 7b) computed here from Eqs. 3, 5
+    along the tracked motion, whose loops are checked closed with the same formulas (so it is the motion the
+    inputs drive). The tracked motion stays continuous through it; a parallel singularity stops the motion
+    later (its time is a regression snapshot, tests/snapshots/regression.json)."""
     d, s = _table1_study()
     from dataclasses import replace
 

@@ -89,11 +89,12 @@ def test_objectives_and_geometric_constraints_against_a_plain_loop(x: tuple[floa
     "x", [TABLE5["ID-I"]["x"], (132.76, 69.08, 69.52, 0.0149, 0.1636), (60.0, 76.5, 90.0, 0.013, 0.14)]
 )
 def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> None:
-    """(alpha1, alpha2) -> (180 - alpha1, 180 - alpha2) with every working mode flipped is the same mechanism
-    with each intermediate joint axis pointing the other way (b_i changes sign with it): identical 1/kappa,
-    gaps and reachability at every orientation. In the study's working mode (+1, +1, +1) the twin is the
-    mirror-image assembly: the same values over the (symmetric) grid, at reflected orientations, hence the same
-    MGCI, g2, g3 and g4 (the README's two families of designs are such twins; only mass and stiffness differ)."""
+    """(alpha1, alpha2) -> (180 - alpha1, 180 - alpha2) with every working mode flipped is the same
+    mechanism with each intermediate joint axis pointing the other way (b_i changes sign with it):
+    identical 1/kappa, gaps and reachability at every orientation. In the study's working mode (+1, +1, +1)
+    the twin is the mirror-image assembly: the same values over the (symmetric) grid, at reflected
+    orientations, hence the same MGCI, g2, g3 and g4 (the README's two families of designs are such twins;
+    only mass and stiffness differ)."""
     a1, a2, b, a, R = x
     grid = workspace_grid(6, 4, 4, math.radians(45.0))
     ic, gap, ok = _plain_kinematics(Design.from_degrees(*x), grid)
@@ -107,7 +108,8 @@ def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> 
     assert np.max(np.abs(ic_s - ic)) > 1e-3  # other orientations ...
     np.testing.assert_allclose(np.sort(ic_s), np.sort(ic), rtol=0, atol=1e-9)  # ... the same values
     np.testing.assert_allclose(np.sort(gap_s), np.sort(gap), rtol=0, atol=1e-9)
-    # what the study sees: the same MGCI and geometric constraints (the evaluator's own, symmetry-reduced path)
+    # what the study sees: the same MGCI and geometric constraints (the evaluator's own,
+    # symmetry-reduced path)
     ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(active=("g1", "g2", "g3", "g4"))))
     e, e_t = ev.evaluate_variables(x), ev.evaluate_variables(twin)
     assert e_t.mgci == pytest.approx(e.mgci, abs=1e-12)
@@ -120,9 +122,10 @@ def test_kinematic_twin_reverses_the_intermediate_axis(x: tuple[float, ...]) -> 
     [((60.0, 76.5, 90.0, 0.013, 0.14), True), (TABLE5["ID-I"]["x"], False), ((70.0, 100.0, 80.0, 0.02, 0.25), False)],
 )
 def test_alpha1_mirror_alone_is_a_twin_only_on_the_beta_90_face(x: tuple[float, ...], is_twin: bool) -> None:
-    """alpha1 -> 180 - alpha1 alone keeps the kinematics (the same 1/kappa values over the grid) when beta = 90 deg,
-    the platform axes perpendicular to its normal (docs/conventions.md, 'Legs and working modes'); for beta < 90 deg
-    that mirror is another mechanism (other 1/kappa values, or another reachable set)."""
+    """alpha1 -> 180 - alpha1 alone keeps the kinematics (the same 1/kappa values over the grid) when
+    beta = 90 deg, the platform axes perpendicular to its normal (docs/conventions.md, 'Legs and
+    working modes'); for beta < 90 deg that mirror is another mechanism (other 1/kappa values, or
+    another reachable set)."""
     a1, a2, b, a, R = x
     grid = workspace_grid(6, 4, 4, math.radians(45.0))
     ic, _, ok = _plain_kinematics(Design.from_degrees(*x), grid)
@@ -178,9 +181,9 @@ def test_strength_and_torque_constraints_against_independent_references() -> Non
 
     - deflections from the stiffness model assembled in references.vjm_compliance (quadrature arc compliances,
       KKT leg stiffness, every corner of the +-10 N m box), eps_p = 1 mm, eps_r = 0.0349 rad (paper Sec. 5.2);
-    - tau_a = |tau| + |J^-T m| (docs/model.md, 'The optimization problem') with tau by virtual power and J^-T m from
-      Eqs. 7-8 (references.eq30_peak_torque, no Pinocchio, no spm_pin.dynamics), along Eq. 30 written out there,
-      T_max = 15 N m and m = [5, 5, 5] N m (paper Sec. 5.2).
+    - tau_a = |tau| + |J^-T m| (docs/model.md, 'The optimization problem') with tau by virtual power and
+      J^-T m from Eqs. 7-8 (references.eq30_peak_torque, no Pinocchio, no spm_pin.dynamics), along Eq. 30
+      written out there, T_max = 15 N m and m = [5, 5, 5] N m (paper Sec. 5.2).
 
     ID-III's |J^-T m| exceeds T_max at 45 deg tilt, ID-I's does not (docs/validation.md, "The paper's designs
     (Table 5)"): both sides of g7 are exercised."""
@@ -231,8 +234,11 @@ def test_trajectory_orientations_are_eq30() -> None:
     assert not np.allclose(eq30[1], eq30[2])  # the two trajectories differ: swapping them would fail
 
 
+#: designs that cannot reach the whole workspace or the Eq. 30 trajectories. (135, 45, 45) deg, the corner of
+#: Table 4, used to be one: alpha1 + alpha2 = 180 deg closes a leg stretched flat (w_i = -u_i) for every
+#: theta_i, which the IK took for a miss (0/0); (130, 45, 45) deg cannot stretch that far.
 @pytest.mark.parametrize(
-    "x", [(45.0, 45.0, 45.0, 0.01, 0.2), (60.0, 60.0, 80.0, 0.01, 0.2), (135.0, 45.0, 45.0, 0.03, 0.12)]
+    "x", [(45.0, 45.0, 45.0, 0.01, 0.2), (60.0, 60.0, 80.0, 0.01, 0.2), (130.0, 45.0, 45.0, 0.03, 0.12)]
 )
 def test_non_assemblable_designs_give_finite_violations(x: tuple[float, ...]) -> None:
     ev = Evaluator(EvaluationSettings(workspace=SMALL, constraints=ConstraintSettings(trajectory_samples=20)))

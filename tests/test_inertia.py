@@ -65,7 +65,7 @@ def test_curved_link_against_numerical_integration(alpha_deg: float, a: float) -
 
 
 def test_thin_arc_closed_forms_a4_and_erratum() -> None:
-    """A.4a, A.4b as printed; A.4c printed is half of Izz = Ixx + Iyy (docs/model.md, 'Errata in the paper')."""
+    """A.4a, A.4b as printed; A.4c printed: half of Izz = Ixx + Iyy (docs/model.md, 'Errata in the paper')."""
     m, R, al = 0.107, 0.11, math.radians(75)
     xb = 2 * R / al * math.sin(al / 2)
     Ixx, Iyy, Izz = arc_inertia_com(m, R, al)

@@ -54,7 +54,7 @@ def ref_wstar(i: int, beta: float) -> np.ndarray:
 
 
 def ref_ik_leg(d: Design, Q: np.ndarray, i: int, mode: int) -> float:
-    """Solve v_i(theta) . w_i = cos a2 by scanning theta and bisecting; pick the root with sign(b_i) = mode."""
+    """Solve v_i(theta) . w_i = cos a2 by scanning theta, bisecting; pick the root with sign(b_i) = mode."""
     w = Q @ ref_wstar(i, d.beta)
     f = lambda th: ref_v(i, th, d.alpha1) @ w - math.cos(d.alpha2)  # noqa: E731
     ths = np.linspace(-math.pi, math.pi, 3601)
@@ -274,9 +274,9 @@ def test_unreachable_orientation_names_it() -> None:
 
 
 def test_tracker_passes_the_serial_singularity_of_the_validation(table1: Design) -> None:
-    """Table 1: constant input speeds [-6, -5, -7] rad/s from [0, pi/6, 0]; along the tracked motion leg 2 meets
-    b_2 = 0 (docs/validation.md, 'The validation motion (Sec. 5.1)'). The event is checked against b_i of Eq. 7b
-    computed here (ref_v, ref_wstar) along the tracked orientations, which close all three loops."""
+    """Table 1: constant input speeds [-6, -5, -7] rad/s from [0, pi/6, 0]; along the tracked motion leg 2
+    meets b_2 = 0 (docs/validation.md, 'The validation motion (Sec. 5.1)'). The event is checked against b_i
+    of Eq. 7b computed here (ref_v, ref_wstar) along the tracked orientations, which close all three loops."""
     ori0 = np.array([0.0, np.pi / 6, 0.0])  # Table 1
     th0 = kin.solve_ik(table1, ori0)
     t = np.arange(0.0, 0.3, 0.0005)

@@ -31,8 +31,7 @@ def _random_states(design: Design, n: int, seed: int = 0) -> tuple[np.ndarray, n
         ori = np.array([rng.uniform(-np.pi, np.pi), rng.uniform(0.0, 0.7), rng.uniform(-np.pi, np.pi)])
         Q = K.orientation_matrix(*ori)
         ik = K.inverse_kinematics(design, Q)
-        _, b = K.jacobians(ik.v, ik.w)
-        A = np.cross(ik.v, ik.w)
+        A, b = K.jacobians(ik.v, ik.w, K.u_axes(design))
         if ik.reachable[0] and np.min(np.abs(b)) > 0.05 and abs(np.linalg.det(A[0])) > 0.05:
             out_Q.append(Q[0])
             out_th.append(ik.theta_in[0])
@@ -96,8 +95,8 @@ def test_tree_structure_and_masses() -> None:
 
 
 def test_inertia_about_o_in_world_matches_design_frames() -> None:
-    """The link-frame inertias, moved to the world, equal the body-frame inertias about O of docs/conventions.md,
-    'Body frames'."""
+    """The link-frame inertias, moved to the world, equal the body-frame inertias about O of
+    docs/conventions.md, 'Body frames'."""
     d = _id1()
     spm = SpmModel.build(d)
     mp = mass_properties(d)
@@ -124,7 +123,7 @@ def test_inertia_about_o_in_world_matches_design_frames() -> None:
 
 
 def test_update_in_place_equals_fresh_build() -> None:
-    """The fast path (update in place; timed in benchmarks/bench_dynamics.py) gives the freshly built model."""
+    """The fast path (update in place; timed in benchmarks/bench_dynamics.py) matches a fresh build."""
     spm = SpmModel.build(_table1())
     d = _id1()
     spm.update(d)

@@ -65,7 +65,7 @@ def _headings(doc: Path) -> set[str]:
 
 
 def test_references_into_docs_name_real_sections() -> None:
-    """Every "docs/<file>.md, '<section>'" in the code, tests, studies and templates names a heading of that file."""
+    """Every "docs/<file>.md, '<section>'" in code, tests, studies, templates names a heading of that file."""
     refs = [
         (p, m.group(1), " ".join(m.group(2).split()))
         for p in SOURCES

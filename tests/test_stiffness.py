@@ -476,9 +476,10 @@ def test_worst_deflections_equal_brute_force_over_the_moment_set(moment_set: str
 
 
 def test_box_exceeds_axes_and_strength_constraints() -> None:
-    """g5, g6 (Eq. 28) from their definition, g5 = max|translation| / eps_p - 1 and g6 = max|rotation| / eps_r - 1
-    (eps_p = 1 mm, eps_r = 0.0349 rad, m in the +-10 N m box: paper Sec. 5.2), with the deflections of a second
-    stiffness model (references.vjm_compliance: quadrature arc compliances, KKT leg assembly, every box corner)."""
+    """g5, g6 (Eq. 28) from their definition, g5 = max|translation| / eps_p - 1 and
+    g6 = max|rotation| / eps_r - 1 (eps_p = 1 mm, eps_r = 0.0349 rad, m in the +-10 N m box: paper Sec. 5.2),
+    with the deflections of a second stiffness model (references.vjm_compliance: quadrature arc compliances,
+    KKT leg assembly, every box corner)."""
     d = Design.from_degrees(*ID_I)
     grid = workspace_grid()
     box = worst_deflections(d, StiffnessSettings(), grid)
@@ -489,7 +490,8 @@ def test_box_exceeds_axes_and_strength_constraints() -> None:
     g5, g6 = strength_constraints(d, StiffnessSettings(), grid)
     assert g5 == pytest.approx(dx[:, :3].max() / references.EPS_P - 1.0, rel=1e-9, abs=1e-9)
     assert g6 == pytest.approx(dx[:, 3:].max() / references.EPS_R - 1.0, rel=1e-9, abs=1e-9)
-    # ID-I under "box" violates g5, not g6 (docs/validation.md, "The paper's designs (Table 5)"): both signs occur
+    # ID-I under "box" violates g5, not g6 (docs/validation.md, "The paper's designs (Table 5)"):
+    # both signs occur
     assert g5 > 0.0 > g6
 
 

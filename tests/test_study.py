@@ -51,8 +51,9 @@ workers = 1
 
 NO_PICTURES = "\n[outputs]\nplots = false\nurdf = false\n"
 
-#: bounds around feasible designs (found by the quick study; alpha1 < 90 deg: one family, one population): a study
-#: in them has a feasible front, so its selected designs are written and the checks of a feasible front run
+#: bounds around feasible designs (found by the quick study; alpha1 < 90 deg: one family, one
+#: population): a study in them has a feasible front, so its selected designs are written and the
+#: checks of a feasible front run
 FEASIBLE_BOUNDS = {
     "alpha1": [54.0, 60.0],
     "alpha2": [85.0, 91.0],
@@ -93,8 +94,8 @@ def _csv(path: Path) -> list[dict[str, str]]:
 
 
 def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """8 x 3 evaluations in bounds around feasible designs: the outputs, a feasible front that the history does not
-    dominate, the selected designs' folders, and no overwrite of a finished study."""
+    """8 x 3 evaluations in bounds around feasible designs: the outputs, a feasible front that the history
+    does not dominate, the selected designs' folders, and no overwrite of a finished study."""
     out = tmp_path / "run"
     assert cli.main(["study", "run", str(_write(tmp_path, TINY_FEASIBLE)), "--out", str(out)]) == 0
     stdout = capsys.readouterr().out
@@ -171,8 +172,9 @@ def test_resume_after_interruption_is_bitwise_identical(tmp_path: Path, capsys: 
 
 
 def _sigint_as_in_a_terminal() -> None:
-    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a job started in the
-    background by a non-interactive shell inherits SIGINT ignored, and Python then keeps ignoring it."""
+    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a
+    job started in the background by a non-interactive shell inherits SIGINT ignored, and Python
+    then keeps ignoring it."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
@@ -289,8 +291,8 @@ def test_shipped_study_configs_validate() -> None:
 
 
 def test_knee_and_extremes() -> None:
-    """ID-III the lightest design, ID-I the best MGCI, ID-II the knee: the design farthest from the line through the
-    two extremes in objectives normalized by them (docs/model.md, 'Search'), computed here."""
+    """ID-III the lightest design, ID-I the best MGCI, ID-II the knee: the design farthest from the line
+    through the two extremes in objectives normalized by them (docs/model.md, 'Search'), computed here."""
     F = np.array([[8.0, 0.75], [8.2, 0.5], [8.5, 0.47], [9.0, 0.46], [8.05, 0.7]])
     sel = {s.id: s.index for s in select_designs(F)}
     lightest, best = int(np.argmin(F[:, 0])), int(np.argmin(F[:, 1]))
@@ -321,7 +323,7 @@ def test_toml_writer_round_trips() -> None:
 
 @pytest.mark.slow
 def test_quick_study_runs_end_to_end(tmp_path: Path) -> None:
-    """The shipped quick study (timed in benchmarks/bench_study.py), posters off: it must run and find designs."""
+    """The shipped quick study (timed in benchmarks/bench_study.py) runs and finds designs (posters off)."""
     root = Path(__file__).resolve().parent.parent / "studies"
     cfg = tmp_path / "quick.toml"
     cfg.write_text((root / "wu2014-quick.toml").read_text().replace("poster = true", "poster = false"))
@@ -451,8 +453,8 @@ def test_difference_step_moves_offspring_along_a_difference_of_two_population_me
 
 
 def test_study_algorithm_passes_the_population_to_the_difference_step() -> None:
-    """make_algorithm wires difference_prob/scale into the mutation, and in a real ask/tell loop pymoo hands the
-    algorithm (its population) to it: with difference_prob = 1 a missing algorithm would raise, and the
+    """make_algorithm wires difference_prob/scale into the mutation, and in a real ask/tell loop pymoo hands
+    the algorithm (its population) to it: with difference_prob = 1 a missing algorithm would raise, and the
     offspring of generation 2 must differ from those of the same seed without difference steps."""
     from spm_pin.config import AlgorithmSettings, Bounds
     from spm_pin.study import SpmProblem, make_algorithm
@@ -504,7 +506,7 @@ def test_mutation_of_a_0_1_0_checkpoint_resumes_with_its_behaviour() -> None:
 
 
 def test_resume_keeps_the_study_name_of_the_config_file(tmp_path: Path) -> None:
-    """A config without [study] name is named after its file; resume (from a folder of another name) keeps it."""
+    """A config without [study] name takes its file's name; resume from a folder of another name keeps it."""
     text = TINY.replace('name = "tiny"\n', "") + NO_PICTURES
     assert 'name = "tiny"' not in text
     cfg = tmp_path / "my-study.toml"
@@ -523,8 +525,8 @@ def _nondominated_feasible(F: np.ndarray, CV: np.ndarray) -> set[int]:
 
 def test_family_split_search_keeps_each_family_in_its_half_and_fronts_their_union() -> None:
     """Two NSGA-IIs of population / 2: the first proposes only alpha1 <= 90 deg, the second only >= 90 deg, in
-    every generation; opt is the non-dominated feasible subset of the union (checked by brute force); the search
-    is deterministic and survives a pickle round trip (the checkpoint) mid-run."""
+    every generation; opt is the non-dominated feasible subset of the union (checked by brute force); the
+    search is deterministic and survives a pickle round trip (the checkpoint) mid-run."""
     from spm_pin.config import AlgorithmSettings, Bounds
     from spm_pin.study import FamilySplitSearch, SpmProblem, make_search
 
@@ -782,8 +784,9 @@ def test_study_of_one_generation(tmp_path: Path) -> None:
 
 
 def test_fig11_by_family_separates_trends_that_the_whole_front_mixes() -> None:
-    """Mass falling with alpha1 in each family (exactly linear: correlation -1 in each), the heavier family at the
-    larger alpha1, so that over both the correlation is positive; a design at alpha1 = 90 counts as the first."""
+    """Mass falling with alpha1 in each family (exactly linear: correlation -1 in each), the heavier
+    family at the larger alpha1, so that over both the correlation is positive; a design at
+    alpha1 = 90 counts as the first."""
     from spm_pin.study import FAMILIES, family_mask, fig11_by_family, fig11_statistics
 
     alpha1 = np.array([50.0, 55.0, 60.0, 90.0, 120.0, 125.0, 130.0])

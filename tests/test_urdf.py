@@ -1,6 +1,6 @@
 """The URDF template and its rendering: validity (check_urdf, yourdfpy, Pinocchio), the frames of
-docs/conventions.md ('The kinematic tree and the loop cut', 'Joint names and joint angles'), the inertials against
-docs/conventions.md, 'Body frames', and the ``urdf export`` command.
+docs/conventions.md ('The kinematic tree and the loop cut', 'Joint names and joint angles'), the inertials
+against docs/conventions.md, 'Body frames', and the ``urdf export`` command.
 
 Expected values are computed here from the conventions' formulas, not with spm_pin.urdf.
 """
@@ -36,8 +36,9 @@ from spm_pin.urdf import (
 ETA = [0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0]
 ID_I = (47.2, 91.7, 88.4, 0.012, 0.1659)
 JOINTS = [f"leg{i}_{j}" for i in (1, 2, 3) for j in ("theta", "psi", "xi")]
-#: designs exercising the frames: ID-I; a Table 1-like geometry; sin(E) == 0.0 in floating point (alpha1 + alpha2/2 = 180 deg,
-#: where the rpy of the body frames in the link frames, docs/conventions.md 'Body frames', degenerates); sin(E) < 0; beta = 90 deg
+#: designs exercising the frames: ID-I; a Table 1-like geometry; sin(E) == 0.0 in floating point
+#: (alpha1 + alpha2/2 = 180 deg, where the rpy of the body frames in the link frames,
+#: docs/conventions.md 'Body frames', degenerates); sin(E) < 0; beta = 90 deg
 DESIGNS = [
     ID_I,
     (60.0, 75.0, 75.0, 0.01, 0.2),
@@ -385,10 +386,11 @@ def test_full_inertia_tensors(params: tuple) -> None:
         args[f"slider_{key}"] = repr(float(Ib[r, c]))
         args[f"distal_{key}"] = repr(float(Ib[r, c]))
     args["slider_com_z"] = "0.01"
+    args["distal_com_y"] = "0.002"  # off the body's e_x axis: the full COM is honoured
     model, _ = model_of(urdf_from_arguments(args))
     for name, X, com in (
         ("leg2_theta", math.pi - d.alpha1 / 2, [float(args["slider_com_x"]), float(args["slider_com_y"]), 0.01]),
-        ("leg2_psi", math.pi - d.alpha1 - d.alpha2 / 2, [float(args["distal_com"]), 0.0, 0.0]),
+        ("leg2_psi", math.pi - d.alpha1 - d.alpha2 / 2, [float(args["distal_com_x"]), 0.002, 0.0]),
     ):
         B = np.column_stack([[0, math.sin(X), math.cos(X)], [0, -math.cos(X), math.sin(X)], [1.0, 0, 0]])
         Y = model.inertias[model.getJointId(name)]
@@ -397,7 +399,7 @@ def test_full_inertia_tensors(params: tuple) -> None:
 
 
 def _loop_q(d: Design, Q: np.ndarray, theta: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Pinocchio q from a mechanism state, as docs/conventions.md, 'Joint names and joint angles' defines it."""
+    """Pinocchio q from a mechanism state, per docs/conventions.md, 'Joint names and joint angles'."""
     a1, a2, b = d.alpha1, d.alpha2, d.beta
     eps = a1 + a2 + b - math.pi
     v0 = np.array([0.0, math.sin(a1), -math.cos(a1)])
@@ -469,7 +471,12 @@ def test_template_defaults_are_id1_derived() -> None:
         "platform_mass": mp.platform.mass,
         "distal_mass": mp.distal.mass,
         "slider_mass": mp.slider.mass,
-        "distal_com": mp.distal.com[0],
+        "platform_com_x": 0.0,
+        "platform_com_y": 0.0,
+        "platform_com_z": d1.R * math.cos(d1.beta),  # on the platform axis (docs/conventions.md, 'Body frames')
+        "distal_com_x": mp.distal.com[0],
+        "distal_com_y": 0.0,
+        "distal_com_z": 0.0,
         "slider_com_x": mp.slider.com[0],
         "slider_com_y": mp.slider.com[1],
         "slider_com_z": 0.0,
@@ -537,10 +544,13 @@ def test_xacro_arguments_rejects_bad_inertia(monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setattr(mod, "mass_properties", lambda _d: bad)
     with pytest.raises(ConfigError, match="positive definite"):
         xacro_arguments(d)
+    # a platform COM off its axis is passed on, and the URDF puts it there (in the platform frame)
     off = MassProperties(BodyInertia(1.0, np.array([0.01, 0.0, 0.0]), np.eye(3) * 1e-3), mp.distal, mp.slider)
     monkeypatch.setattr(mod, "mass_properties", lambda _d: off)
-    with pytest.raises(AssemblyError, match="platform COM"):
-        xacro_arguments(d)
+    args = xacro_arguments(d)
+    assert [float(args[f"platform_com_{k}"]) for k in "xyz"] == [0.01, 0.0, 0.0]
+    model, _ = model_of(urdf_from_arguments(args))
+    np.testing.assert_allclose(model.inertias[model.getJointId("leg1_xi")].lever, [0.01, 0.0, 0.0], atol=1e-15)
 
 
 # ------------------------------------------------------------------------------------------------------

@@ -86,8 +86,8 @@ def test_scene_loads_and_every_body_has_a_visual(id1_vm):
     model, geoms = id1_vm.model, id1_vm.visual_model
     with_visual = {g.parentJoint for g in geoms.geometryObjects}
     assert 0 in with_visual, "the base (guide) has no visual"
-    # the bodies: three sliding units, three distal links and the platform (on leg1_xi); the stubs of legs 2, 3
-    # carry a numerical placeholder mass (1e-8 kg) and are not bodies
+    # the bodies: three sliding units, three distal links and the platform (on leg1_xi); the stubs of
+    # legs 2, 3 carry a numerical placeholder mass (1e-8 kg) and are not bodies
     # (docs/conventions.md, 'The kinematic tree and the loop cut')
     bodies = [f"leg{i}_{k}" for i in (1, 2, 3) for k in ("theta", "psi")] + ["leg1_xi"]
     massive = [model.names[j] for j in range(1, model.njoints) if model.inertias[j].mass > 1e-6]
@@ -261,8 +261,9 @@ def _children(pid: int) -> list[psutil.Process]:
 
 
 def _sigint_as_in_a_terminal() -> None:
-    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a job started in the
-    background by a non-interactive shell inherits SIGINT ignored, and Python then keeps ignoring it."""
+    """(preexec_fn) Give the child the default SIGINT disposition, whatever the test runner's: a
+    job started in the background by a non-interactive shell inherits SIGINT ignored, and Python
+    then keeps ignoring it."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 

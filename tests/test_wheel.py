@@ -99,7 +99,7 @@ def _is_editable_spm_pin(entry: Path) -> bool:
 
 
 def test_pyproject_lists_every_package() -> None:
-    """pyproject.toml lists the packages one by one (the template's package is mapped, which `find` cannot do)."""
+    """pyproject.toml names every package (the template's package is mapped, which `find` cannot do)."""
     setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     listed = set(setuptools["packages"])
     expected = _source_packages() | {"spm_pin.urdf_templates"}
@@ -135,7 +135,7 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def fresh_venv(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A venv without system site-packages holding the wheel, and the development environment's other packages."""
+    """A venv without system site-packages holding the wheel, and the dev environment's other packages."""
     tmp = tmp_path_factory.mktemp("fresh")
     venv = tmp / "venv"
     _run([sys.executable, "-m", "venv", "--without-pip", str(venv)], cwd=tmp)

@@ -1,30 +1,35 @@
 <?xml version="1.0"?>
 <!--
-  Coaxial (unlimited-roll) spherical parallel manipulator, Wu, Caro, Bai, Kepler 2014.
+  Spherical parallel manipulator (3-RRR), Wu, Caro, Bai, Kepler 2014: the coaxial (unlimited-roll, gamma = 0)
+  architecture with sliding units on a circular guide, or the general one (gamma > 0, motors on the base).
 
   Kinematic tree and frames: docs/conventions.md, 'The kinematic tree and the loop cut' (identical to the programmatic Pinocchio model):
-    base -(leg{i}_theta)- leg{i}_slider -(leg{i}_psi)- leg{i}_distal -(leg{i}_xi)- platform (i = 1)
+    base -(leg{i}_theta)- leg{i}_P -(leg{i}_psi)- leg{i}_distal -(leg{i}_xi)- platform (i = 1)
+    with P = slider (coaxial) or proximal (general)
                                                                                  / leg{i}_stub (i = 2, 3, negligible inertia)
     closure{i}_platform (on platform) and closure{i}_stub (on leg{i}_stub), i = 2, 3: loop-closure frames.
   All joint axes pass through O, the origin of every link frame.
 
   Instantiate by hand (defaults: design ID-I with its derived mass model, docs/model.md):
     xacro spm.urdf.xacro alpha1:=47.2 alpha2:=91.7 beta:=88.4 a:=0.012 R:=0.1659 > spm.urdf
+    xacro spm.urdf.xacro architecture:=general gamma:=54.7356 alpha1:=90 alpha2:=90 beta:=54.7356 ... > eye.urdf
   The mass arguments are NOT recomputed from the geometry: when changing the geometry by hand, pass the
   masses too (`spm-pin urdf export` does, from spm_pin.inertia.mass_properties).
 
-  Units: angles in degrees (alpha1, alpha2, beta), everything else SI (m, kg, kg m^2, rad).
+  Units: angles in degrees (alpha1, alpha2, beta, gamma), everything else SI (m, kg, kg m^2, rad).
   Body frames of the inertias (docs/conventions.md, 'Body frames'):
-    platform: the platform link frame; COM at (0, 0, R cos beta).
-    distal:   e_x = (0, sin E, cos E), e_y = (0, -cos E, sin E), e_z = (1, 0, 0) in its link frame, E = pi - a1 - a2/2;
-              COM at distal_com e_x.
-    slider:   e_x = (0, sin H, cos H), e_y = (0, -cos H, sin H), e_z = (1, 0, 0) in its link frame, H = pi - a1/2;
-              COM at (slider_com_x, slider_com_y, slider_com_z) in that body frame (R v0 = R (cos a1/2, sin a1/2, 0)).
+    platform: the platform link frame; COM at (platform_com_x, _y, _z), derived model (0, 0, R cos beta).
+    distal:   e_x = (0, sin E, cos E), e_y = (0, -cos E, sin E), e_z = (1, 0, 0) in its link frame,
+              E = pi - gamma - a1 - a2/2; COM at (distal_com_x, _y, _z) in that body frame.
+    slider / proximal: e_x = (0, sin H, cos H), e_y = (0, -cos H, sin H), e_z = (1, 0, 0) in its link frame,
+              H = pi - gamma - a1/2; COM at (slider_com_x, _y, _z) in that body frame.
   Inertia tensors are about the COM in the body frame; off-diagonal terms default to 0 (principal axes).
 -->
 <robot name="spm" xmlns:xacro="http://www.ros.org/wiki/xacro">
 
-  <!-- ============================== design (Eq. 19, gamma = 0) ============================== -->
+  <!-- ============================== design (Eq. 19, Eq. 2) ============================== -->
+  <xacro:arg name="architecture" default="coaxial"/>  <!-- coaxial | general -->
+  <xacro:arg name="gamma" default="0"/>       <!-- base pyramid half-angle [deg] (general) -->
   <xacro:arg name="alpha1" default="47.2"/>    <!-- proximal link angle [deg] -->
   <xacro:arg name="alpha2" default="91.7"/>    <!-- distal link angle [deg] -->
   <xacro:arg name="beta" default="88.4"/>      <!-- platform half-angle [deg] -->
@@ -33,6 +38,9 @@
 
   <!-- ====================== mass properties (ID-I, derived model, Sec. 5.2) ====================== -->
   <xacro:arg name="platform_mass" default="1.6826618724083078"/>
+  <xacro:arg name="platform_com_x" default="0"/>  <!-- COM in the platform frame [m] -->
+  <xacro:arg name="platform_com_y" default="0"/>
+  <xacro:arg name="platform_com_z" default="0.004632199864240057"/>
   <xacro:arg name="platform_ixx" default="0.005789482694245982"/>
   <xacro:arg name="platform_iyy" default="0.005789482694245982"/>
   <xacro:arg name="platform_izz" default="0.011568869417257514"/>
@@ -40,7 +48,9 @@
   <xacro:arg name="platform_ixz" default="0"/>
   <xacro:arg name="platform_iyz" default="0"/>
   <xacro:arg name="distal_mass" default="0.30014093984136236"/>
-  <xacro:arg name="distal_com" default="0.14881689202913703"/>  <!-- COM distance from O along e_x [m] -->
+  <xacro:arg name="distal_com_x" default="0.14881689202913703"/>  <!-- COM in the distal body frame [m] -->
+  <xacro:arg name="distal_com_y" default="0"/>
+  <xacro:arg name="distal_com_z" default="0"/>
   <xacro:arg name="distal_ixx" default="0.0015564045046194185"/>
   <xacro:arg name="distal_iyy" default="7.52644866872617e-05"/>
   <xacro:arg name="distal_izz" default="0.0016244656087504874"/>
@@ -79,14 +89,17 @@
   <xacro:property name="b" value="${radians(float($(arg beta)))}" lazy_eval="false"/>
   <xacro:property name="R" value="${float($(arg R))}" lazy_eval="false"/>
   <xacro:property name="side" value="${float($(arg a))}" lazy_eval="false"/>
-  <!-- xi joint origin roll: eps = alpha1 + alpha2 + beta - pi -->
-  <xacro:property name="eps" value="${a1 + a2 + b - pi}" lazy_eval="false"/>
+  <xacro:property name="coaxial" value="${'$(arg architecture)' == 'coaxial'}" lazy_eval="false"/>
+  <xacro:property name="g" value="${radians(float($(arg gamma)))}" lazy_eval="false"/>
+  <xacro:property name="prox" value="${'slider' if coaxial else 'proximal'}" lazy_eval="false"/>
+  <!-- xi joint origin roll: eps = gamma + alpha1 + alpha2 + beta - pi -->
+  <xacro:property name="eps" value="${g + a1 + a2 + b - pi}" lazy_eval="false"/>
   <!-- polar angles (from +z, in the leg's y-z plane) of u, v0, w_ref and of the body-frame e_x axes -->
-  <xacro:property name="pol_u" value="${pi}" lazy_eval="false"/>
-  <xacro:property name="pol_v" value="${pi - a1}" lazy_eval="false"/>
-  <xacro:property name="pol_w" value="${pi - a1 - a2}" lazy_eval="false"/>
-  <xacro:property name="H" value="${pi - a1 / 2}" lazy_eval="false"/>
-  <xacro:property name="E" value="${pi - a1 - a2 / 2}" lazy_eval="false"/>
+  <xacro:property name="pol_u" value="${pi - g}" lazy_eval="false"/>
+  <xacro:property name="pol_v" value="${pi - g - a1}" lazy_eval="false"/>
+  <xacro:property name="pol_w" value="${pi - g - a1 - a2}" lazy_eval="false"/>
+  <xacro:property name="H" value="${pi - g - a1 / 2}" lazy_eval="false"/>
+  <xacro:property name="E" value="${pi - g - a1 - a2 / 2}" lazy_eval="false"/>
   <xacro:property name="lim" value="${float($(arg joint_limit))}" lazy_eval="false"/>
   <xacro:property name="n_distal" value="${int($(arg distal_segments))}" lazy_eval="false"/>
   <xacro:property name="n_proximal" value="${int($(arg proximal_segments))}" lazy_eval="false"/>
@@ -106,6 +119,9 @@
       <xacro:property name="_failed" value="${xacro.fatal('spm.urdf.xacro: ' + msg)}" lazy_eval="false"/>
     </xacro:unless>
   </xacro:macro>
+  <xacro:require cond="${'$(arg architecture)' in ('coaxial', 'general')}" msg="architecture must be coaxial or general"/>
+  <xacro:require cond="${(coaxial and g == 0) or (not coaxial and 0 &lt; g &lt; pi / 2)}"
+                 msg="gamma must be 0 (coaxial) or lie in (0, 90) deg (general)"/>
   <xacro:require cond="${0 &lt; a1 &lt; pi}" msg="alpha1 must lie in (0, 180) deg"/>
   <xacro:require cond="${0 &lt; a2 &lt; pi}" msg="alpha2 must lie in (0, 180) deg"/>
   <xacro:require cond="${0 &lt; b &lt;= pi / 2 + 1e-9}" msg="beta must lie in (0, 90] deg"/>
@@ -214,6 +230,22 @@
     </inertial>
   </xacro:macro>
 
+  <!-- the same, with the COM (cx, cy, cz) given in a link body frame of polar angle X -->
+  <xacro:macro name="link_inertial" params="X cx cy cz m ixx iyy izz ixy ixz iyz">
+    <xacro:body_inertial m="${m}" rpy="${pi / 2} ${X - pi / 2} ${pi / 2}"
+        xyz="${float(cz)} ${float(cx) * sin(X) - float(cy) * cos(X)} ${float(cx) * cos(X) + float(cy) * sin(X)}"
+        ixx="${ixx}" iyy="${iyy}" izz="${izz}" ixy="${ixy}" ixz="${ixz}" iyz="${iyz}"/>
+  </xacro:macro>
+
+  <!-- a motor of the general architecture: a cylinder on the axis u of polar angle pol_u, outside the sphere -->
+  <xacro:macro name="motor" params="eta">
+    <xacro:property name="r_m" value="${R + 2.5 * side}"/>
+    <xacro:shape xyz="${-sin(eta) * r_m * sin(pol_u)} ${cos(eta) * r_m * sin(pol_u)} ${r_m * cos(pol_u)}"
+        rpy="${-pol_u} 0 ${eta}" mat="base_grey">
+      <cylinder radius="${1.5 * side}" length="${3 * side}"/>
+    </xacro:shape>
+  </xacro:macro>
+
   <xacro:macro name="revolute" params="name parent child rpy axis">
     <joint name="${name}" type="revolute">
       <parent link="${parent}"/>
@@ -226,45 +258,60 @@
 
   <!-- ======================================== base ======================================== -->
   <link name="base">
-    <!-- central post along the z axis (the u axis), up to the proximal links' lower end R u -->
-    <xacro:shape xyz="0 0 ${(z_floor - R) / 2}" rpy="0 0 0" mat="base_grey">
-      <cylinder radius="${side}" length="${R - (-z_floor)}"/>
-    </xacro:shape>
-    <!-- floor plate -->
-    <xacro:shape xyz="0 0 ${z_floor - side / 4}" rpy="0 0 0" mat="base_grey">
-      <cylinder radius="${r_guide + 2 * side}" length="${side / 2}"/>
-    </xacro:shape>
-    <!-- circular guide of radius R sin(alpha1) at z = -R cos(alpha1), and its three columns -->
-    <xacro:ring_boxes lo="0" hi="${n_guide}" n="${n_guide}"/>
-    <xacro:column t="${pi / 6}"/>
-    <xacro:column t="${5 * pi / 6}"/>
-    <xacro:column t="${3 * pi / 2}"/>
+    <xacro:if value="${coaxial}">
+      <!-- central post along the z axis (the u axis), from the floor up to the proximal links' lower end R u -->
+      <xacro:shape xyz="0 0 ${(z_floor - R) / 2}" rpy="0 0 0" mat="base_grey">
+        <cylinder radius="${side}" length="${-R - z_floor}"/>
+      </xacro:shape>
+      <!-- floor plate -->
+      <xacro:shape xyz="0 0 ${z_floor - side / 4}" rpy="0 0 0" mat="base_grey">
+        <cylinder radius="${r_guide + 2 * side}" length="${side / 2}"/>
+      </xacro:shape>
+      <!-- circular guide of radius R sin(alpha1) at z = -R cos(alpha1), and its three columns -->
+      <xacro:ring_boxes lo="0" hi="${n_guide}" n="${n_guide}"/>
+      <xacro:column t="${pi / 6}"/>
+      <xacro:column t="${5 * pi / 6}"/>
+      <xacro:column t="${3 * pi / 2}"/>
+    </xacro:if>
+    <xacro:unless value="${coaxial}">
+      <!-- the three motors on their axes u_i, and a floor plate below them -->
+      <xacro:motor eta="0"/>
+      <xacro:motor eta="${2 * pi / 3}"/>
+      <xacro:motor eta="${4 * pi / 3}"/>
+      <xacro:property name="z_base" value="${(R + 4 * side) * cos(pol_u) - side}"/>
+      <xacro:shape xyz="0 0 ${z_base}" rpy="0 0 0" mat="base_grey">
+        <cylinder radius="${(R + 4 * side) * sin(pol_u) + 2 * side}" length="${side / 2}"/>
+      </xacro:shape>
+    </xacro:unless>
   </link>
 
   <!-- ======================================== legs ======================================== -->
   <!-- leg i at eta (rad); all link frames coincide with the leg coordinates when q = 0 -->
   <xacro:macro name="leg" params="i eta">
-    <xacro:revolute name="leg${i}_theta" parent="base" child="leg${i}_slider" rpy="0 0 ${eta}" axis="0 0 -1"/>
+    <xacro:revolute name="leg${i}_theta" parent="base" child="leg${i}_${prox}" rpy="0 0 ${eta}"
+        axis="0 ${sin(g)} ${-cos(g)}"/>
 
-    <!-- sliding unit: carriage on the guide at R v0 and the proximal link from u to v0 -->
-    <link name="leg${i}_slider">
-      <xacro:body_inertial m="$(arg slider_mass)" rpy="${pi / 2} ${H - pi / 2} ${pi / 2}"
-          xyz="${float($(arg slider_com_z))} ${float($(arg slider_com_x)) * sin(H) - float($(arg slider_com_y)) * cos(H)} ${float($(arg slider_com_x)) * cos(H) + float($(arg slider_com_y)) * sin(H)}"
+    <!-- proximal body: the proximal link from u to v0 (with, when coaxial, its carriage on the guide at R v0) -->
+    <link name="leg${i}_${prox}">
+      <xacro:link_inertial m="$(arg slider_mass)" X="${H}"
+          cx="$(arg slider_com_x)" cy="$(arg slider_com_y)" cz="$(arg slider_com_z)"
           ixx="$(arg slider_ixx)" iyy="$(arg slider_iyy)" izz="$(arg slider_izz)"
           ixy="$(arg slider_ixy)" ixz="$(arg slider_ixz)" iyz="$(arg slider_iyz)"/>
-      <xacro:shape xyz="0 ${r_guide} ${z_guide}" rpy="0 0 0" mat="leg${i}_carriage">
-        <box size="${3 * side} ${2.5 * side} ${2.5 * side}"/>
-      </xacro:shape>
+      <xacro:if value="${coaxial}">
+        <xacro:shape xyz="0 ${r_guide} ${z_guide}" rpy="0 0 0" mat="leg${i}_carriage">
+          <box size="${3 * side} ${2.5 * side} ${2.5 * side}"/>
+        </xacro:shape>
+      </xacro:if>
       <xacro:arc_boxes lo="0" hi="${n_proximal}" n="${n_proximal}" p0="${pol_u}" p1="${pol_v}" mat="leg${i}_link"/>
     </link>
 
-    <xacro:revolute name="leg${i}_psi" parent="leg${i}_slider" child="leg${i}_distal" rpy="0 0 0"
-        axis="0 ${sin(a1)} ${-cos(a1)}"/>
+    <xacro:revolute name="leg${i}_psi" parent="leg${i}_${prox}" child="leg${i}_distal" rpy="0 0 0"
+        axis="0 ${sin(g + a1)} ${-cos(g + a1)}"/>
 
     <!-- distal curved link from v0 to w_ref -->
     <link name="leg${i}_distal">
-      <xacro:body_inertial m="$(arg distal_mass)" rpy="${pi / 2} ${E - pi / 2} ${pi / 2}"
-          xyz="0 ${float($(arg distal_com)) * sin(E)} ${float($(arg distal_com)) * cos(E)}"
+      <xacro:link_inertial m="$(arg distal_mass)" X="${E}"
+          cx="$(arg distal_com_x)" cy="$(arg distal_com_y)" cz="$(arg distal_com_z)"
           ixx="$(arg distal_ixx)" iyy="$(arg distal_iyy)" izz="$(arg distal_izz)"
           ixy="$(arg distal_ixy)" ixz="$(arg distal_ixz)" iyz="$(arg distal_iyz)"/>
       <xacro:arc_boxes lo="0" hi="${n_distal}" n="${n_distal}" p0="${pol_v}" p1="${pol_w}" mat="leg${i}_link"/>
@@ -307,7 +354,8 @@
   <!-- link frame = Q; equilateral triangle of circumradius R sin(beta) in the plane z = R cos(beta),
        vertices at R w_i* (azimuths 90, 210, 330 deg) -->
   <link name="platform">
-    <xacro:body_inertial m="$(arg platform_mass)" rpy="0 0 0" xyz="0 0 ${z_plat}"
+    <xacro:body_inertial m="$(arg platform_mass)" rpy="0 0 0"
+        xyz="${float($(arg platform_com_x))} ${float($(arg platform_com_y))} ${float($(arg platform_com_z))}"
         ixx="$(arg platform_ixx)" iyy="$(arg platform_iyy)" izz="$(arg platform_izz)"
         ixy="$(arg platform_ixy)" ixz="$(arg platform_ixz)" iyz="$(arg platform_iyz)"/>
     <xacro:platform_edge m="${5 * pi / 6}"/>

@@ -20,6 +20,7 @@ __all__ = [
     "atomic_write",
     "finite_float",
     "simulation_of",
+    "scenario_of",
 ]
 
 
@@ -49,6 +50,8 @@ def add_design_arguments(parser: argparse.ArgumentParser, config_required: bool 
     for name, unit in (("alpha1", "deg"), ("alpha2", "deg"), ("beta", "deg"), ("a", "m"), ("R", "m")):
         g.add_argument(f"--{name}", type=finite_float, metavar=unit.upper(), help=f"{name} [{unit}]")
     g.add_argument("--working-mode", type=int, nargs=3, metavar=("M1", "M2", "M3"), help="+1 or -1 per leg")
+    g.add_argument("--architecture", choices=("coaxial", "general"), help="coaxial (gamma = 0) or general")
+    g.add_argument("--gamma", type=finite_float, metavar="DEG", help="base pyramid half-angle [deg] (general)")
 
 
 def add_orientation_argument(parser: argparse.ArgumentParser, what: str) -> None:
@@ -73,6 +76,13 @@ def design_and_config(args: argparse.Namespace) -> tuple[Design, dict[str, Any]]
             table[name] = val
     if getattr(args, "working_mode", None) is not None:
         table["working_mode"] = list(args.working_mode)
+    if getattr(args, "architecture", None) is not None:
+        table["architecture"] = args.architecture
+        if args.architecture == "coaxial":
+            table.pop("gamma", None)
+    if getattr(args, "gamma", None) is not None:
+        table["gamma"] = args.gamma
+        table.setdefault("architecture", "general")
     missing = [n for n in ("alpha1", "alpha2", "beta", "a", "R") if n not in table]
     if missing:
         raise ConfigError(
@@ -89,3 +99,19 @@ def simulation_of(cfg: dict[str, Any], trajectory: str) -> SimulationSettings | 
     if trajectory != "validation" or "simulation" not in cfg:
         return None
     return simulation_settings(cfg["simulation"])
+
+
+def scenario_of(design: Design, cfg: dict[str, Any], args: argparse.Namespace) -> tuple[Any, float]:
+    """The motion ``--trajectory`` names (Eq. 30, the validation motion, [simulation.motion] or a CSV file) at
+    ``--fps``, with its slowdown (``--slowdown`` or the motion's default); for ``record`` and ``view``."""
+    from ..config import motion_source
+    from ..viz import scenario_motion  # deferred: meshcat is slow to import
+
+    return scenario_motion(
+        design,
+        simulation_of(cfg, args.trajectory),
+        args.trajectory,
+        fps=args.fps,
+        slowdown=args.slowdown,
+        motion=motion_source(cfg, args.trajectory),
+    )

@@ -18,7 +18,7 @@ HELP = "objectives (mass, MGCI), constraints g1-g7 and diagnostics of one design
 
 _PAPER_KEYS = ("name", "mass", "mgci", "min_inverse_condition")
 _MEANING = {
-    "g1": "R sin(alpha1) >= R0",
+    "g1": "R sin(alpha1) >= R0 (general: R sin(gamma))",
     "g2": "sliding-unit gap >= gap_min",
     "g3": "whole workspace reachable",
     "g4": "min 1/kappa >= limit",
@@ -78,6 +78,7 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
     x = ev.variables
     lines = [
         f"design: alpha1 {x[0]:.4f} deg, alpha2 {x[1]:.4f} deg, beta {x[2]:.4f} deg, a {x[3]:.5f} m, R {x[4]:.5f} m"
+        + (f", gamma {x[5]:.4f} deg (general)" if len(x) > 5 else "")
     ]
     pv = paper[1] if paper else {}
     head = f"{'quantity':<28}{'spm_pin':>12}" + (f"{'paper ' + paper[0]:>16}" if paper else "")
@@ -91,7 +92,9 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
     row("min 1/kappa", d.min_inverse_condition, pv.get("min_inverse_condition"), ".3f")
     lines += ["", f"{'constraint':<10}{'value':>12}  {'status':<10}meaning", "-" * 60]
     for name, val in ev.constraint_values.items():
-        if name not in ev.active:
+        if val is None and name == "g2" and len(x) > 5:
+            status = "n/a"
+        elif name not in ev.active:
             status = "inactive"
         else:
             status = "VIOLATED" if (val or 0.0) > 0.0 else "ok"
@@ -107,10 +110,15 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
         f"  GCI ({d.gci_measure}) {d.gci:.4f}; min 1/kappa {d.min_inverse_condition:.4f} at (phi, tilt, sigma) "
         f"= {_deg(d.at_min_inverse_condition_deg)} deg"
     )
-    lines.append(f"  min sliding-unit gap {d.min_gap_deg:.3f} deg at {_deg(d.at_min_gap_deg)} deg")
+    if d.min_gap_deg is not None:
+        lines.append(f"  min sliding-unit gap {d.min_gap_deg:.3f} deg at {_deg(d.at_min_gap_deg)} deg")
+    base = (
+        f"R sin(alpha1) {d.R_sin_alpha1_m:.5f} m"
+        if d.R_sin_gamma_m is None
+        else f"R sin(gamma) {d.R_sin_gamma_m:.5f} m"
+    )
     lines.append(
-        f"  R sin(alpha1) {d.R_sin_alpha1_m:.5f} m; unreachable grid points {d.unreachable_points}, "
-        f"max closure miss {d.max_closure_miss_rad:.4g} rad"
+        f"  {base}; unreachable grid points {d.unreachable_points}, max closure miss {d.max_closure_miss_rad:.4g} rad"
     )
     if d.max_translation_m is not None:
         lines.append(
@@ -119,7 +127,7 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
             f"{_deg(d.at_max_rotation_deg)} deg"
         )
     if d.max_torque_Nm is not None:
-        per = d.max_torque_per_trajectory_Nm or (math.nan, math.nan)
+        per = [math.nan if p is None else p for p in (d.max_torque_per_trajectory_Nm or (None, None))]
         lines.append(
             f"  max actuator torque {d.max_torque_Nm:.3f} N m on trajectory {d.max_torque_trajectory}, "
             f"leg {d.max_torque_leg}, t = {d.max_torque_time_s:.3f} s "
@@ -143,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     if args.moment_set:
         cfg = dict(cfg)
         cfg["stiffness"] = {**cfg.get("stiffness", {}), "moment_set": args.moment_set}
-    settings = evaluation_settings(cfg)
+    settings = evaluation_settings(cfg, coaxial=design.is_coaxial)
     paper = _paper_values(cfg, design, args.paper, overridden)
     ev = Evaluator(settings, design).evaluate(design)
     if args.json:

@@ -2,6 +2,7 @@
 
     spm-pin record CONFIG.toml --trajectory 1 --out anim.html
     spm-pin record CONFIG.toml --trajectory validation --out val.html --png poster.png --frames frames/
+    spm-pin record CONFIG.toml --trajectory motion.csv --out mine.html     # a motion file (t,phi,theta,sigma)
 
 The HTML inlines meshcat's JavaScript and needs no network. ``--png`` and ``--frames`` render pictures with
 headless Chromium (Debian package ``chromium``).
@@ -11,8 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from ._common import add_design_arguments, design_and_config, finite_float, positive_float, simulation_of
+from ._common import add_design_arguments, design_and_config, finite_float, positive_float, scenario_of
 
 NAME = "record"
 HELP = "record a self-contained HTML animation of a design along a trajectory (optionally PNGs)"
@@ -20,14 +22,13 @@ HELP = "record a self-contained HTML animation of a design along a trajectory (o
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``record``."""
-    from ..viz import SCENARIOS
-
     add_design_arguments(parser, config_required=True)
     parser.add_argument(
         "--trajectory",
         required=True,
-        choices=SCENARIOS,
-        help="Eq. 30 trajectory 1 or 2 (one period, 2 pi s), or the config's [simulation] motion",
+        metavar="1|2|validation|motion|FILE.csv",
+        help="Eq. 30 trajectory 1 or 2 (one period, 2 pi s), the config's [simulation] motion (validation) or "
+        "[simulation.motion] (motion), or a motion file (t,phi,theta,sigma [s, deg])",
     )
     parser.add_argument("--out", required=True, metavar="HTML", help="the HTML animation to write")
     parser.add_argument("--png", metavar="PNG", help="also render a poster picture (headless Chromium)")
@@ -57,15 +58,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Record; print what was written (sizes, frame rates, render time)."""
     from ..errors import ConfigError
-    from ..viz import record_design, scenario_motion
+    from ..viz import record_design
 
     w, h = args.size
     if not (16 <= w <= 8192 and 16 <= h <= 8192):
         raise ConfigError("--size", f"W and H must lie in [16, 8192] px, got {w} {h}")
     design, cfg = design_and_config(args)
-    trajectory, slowdown = scenario_motion(
-        design, simulation_of(cfg, args.trajectory), args.trajectory, fps=args.fps, slowdown=args.slowdown
-    )
+    trajectory, slowdown = scenario_of(design, cfg, args)
     span = float(trajectory.t[-1] - trajectory.t[0])
     if args.duration is not None and args.duration > span + 1e-9:
         raise ConfigError(
@@ -86,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         slowdown=slowdown,
         poster_time=args.poster_time,
         show_axes=not args.no_axes,
-        title=f"spm_pin: trajectory {args.trajectory}",
+        title=f"spm_pin: trajectory {Path(args.trajectory).name}",
         window_size=tuple(args.size),
         log=log,
     )

@@ -1,11 +1,17 @@
-"""``spm-pin simulate CONFIG --out DIR [--trajectory validation|1|2] [--forward]``: simulate a design.
+"""``spm-pin simulate CONFIG --out DIR [--trajectory validation|1|2|motion|FILE.csv] [--forward]``: simulate a
+design.
 
 ``validation`` (default): the paper's validation motion (Sec. 5.1, Tables 1 and 2, Fig. 7): constant input
 speeds from an initial orientation ([simulation] section, see :class:`spm_pin.dynamics.SimulationSettings`),
 forward kinematics along time on one assembly branch, closed-loop inverse dynamics with the external moment.
 ``1`` / ``2``: the Eq. 30 trajectories over t in [0, 2 pi] s (``--samples``), external moment ``--moment``
-(default the paper's [5, 5, 5] N m). ``--forward`` also integrates the torque-driven closed-loop dynamics
-(``pin.constraintDynamics``) from the first state with the inverse-dynamics torques (optionally with a PD
+(default the paper's [5, 5, 5] N m). ``motion``: the point-to-point motion of [simulation.motion] (the
+geodesic between two orientations, cubic or quintic rest-to-rest profile). ``FILE.csv``: the orientations of
+a motion file (``t,phi,theta,sigma`` [s, deg], optionally the rates ``wx,wy,wz,ax,ay,az``; see
+:mod:`spm_pin.config.motion_file`); both with their inputs by inverse kinematics in the design's working
+modes and the external moment ``--moment`` (default [simulation.motion] external_moment, resp. zero).
+``--forward`` also integrates the torque-driven closed-loop dynamics (``pin.constraintDynamics``) from the
+first state with the inverse-dynamics torques (optionally with a PD
 on the inputs, ``--pd KP KD``) and writes ``forward.csv`` and its tracking error and closure drift in
 ``summary.json``. Writes, each file atomically:
 
@@ -15,8 +21,8 @@ on the inputs, ``--pd KP KD``) and writes ``forward.csv`` and its tracking error
 - ``DIR/summary.json``: serial singularities met (leg changing working mode), a parallel singularity that
   stopped the motion (``on_singularity = "truncate"``), loop-closure residual of the motion, torque peaks.
 
-Errors (unreachable initial orientation, parallel singularity with ``on_singularity = "error"``, bad
-config) are raised before anything is written.
+Errors (unreachable orientation, parallel singularity with ``on_singularity = "error"``, bad config or motion
+file) are raised before anything is written.
 """
 
 from __future__ import annotations
@@ -29,10 +35,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import simulation_settings
+from ..config import motion_source, simulation_settings
 from ..design import Design
 from ..dynamics import (
+    PointToPointMotion,
     ReplayResult,
+    SampledMotion,
     TorqueResult,
     Trajectory,
     ValidationResult,
@@ -40,14 +48,18 @@ from ..dynamics import (
     eq30_trajectory,
     inverse_dynamics,
     replay_forward,
+    user_trajectory,
     validation_motion,
 )
 from ..errors import ConfigError
-from ..kinematics import jacobians, normalized_det_a, v_axes, w_axes
+from ..kinematics import jacobians, normalized_det_a, u_axes, v_axes, w_axes
 from ._common import add_design_arguments, design_and_config, finite_float
 
 NAME = "simulate"
-HELP = "simulate a design: the validation motion (Sec. 5.1) or an Eq. 30 trajectory, torques and forward dynamics"
+HELP = (
+    "simulate a design: the validation motion (Sec. 5.1), an Eq. 30 trajectory or a user-defined motion, torques "
+    "and forward dynamics"
+)
 
 CSV_HEADER = "t,theta1,theta2,theta3,phi,theta,sigma,tau1,tau2,tau3"
 #: largest integration step of ``--forward`` [s]; the output samples are split into substeps
@@ -62,9 +74,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
     parser.add_argument(
         "--trajectory",
-        choices=("validation", "1", "2"),
         default="validation",
-        help="validation: constant input speeds of [simulation] (default); 1, 2: the Eq. 30 trajectories",
+        metavar="validation|1|2|motion|FILE.csv",
+        help="validation: constant input speeds of [simulation] (default); 1, 2: the Eq. 30 trajectories; "
+        "motion: the point-to-point motion of [simulation.motion]; FILE.csv: a motion file (t,phi,theta,sigma "
+        "[s, deg], optionally wx,wy,wz,ax,ay,az [rad/s, rad/s^2])",
     )
     parser.add_argument("--samples", type=int, default=629, help="samples over [0, 2 pi] s for --trajectory 1|2")
     parser.add_argument(
@@ -143,17 +157,51 @@ def _eq30_result(design: Design, which: int, samples: int, moment: tuple[float, 
     traj: Trajectory = eq30_trajectory(design, which, samples)
     torques: TorqueResult = inverse_dynamics(cached_model(design), traj, moment)
     v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
-    _, b = jacobians(v, w)
+    _, b = jacobians(v, w, u_axes(design))
     det_a = normalized_det_a(v, w)
     return ValidationResult(traj, torques, [], None, b, det_a)
+
+
+def _user_result(
+    design: Design, motion: SampledMotion | PointToPointMotion, moment: tuple[float, ...]
+) -> ValidationResult:
+    """A user-defined motion with its inverse dynamics, in the shape of a validation result."""
+    traj = user_trajectory(design, motion)
+    torques = inverse_dynamics(cached_model(design), traj, moment)
+    v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
+    _, b = jacobians(v, w, u_axes(design))
+    return ValidationResult(traj, torques, [], None, b, normalized_det_a(v, w))
+
+
+def _rates_of(motion: SampledMotion | PointToPointMotion) -> str:
+    if isinstance(motion, PointToPointMotion):
+        return "closed form"
+    return "given" if motion.has_rates else "interpolated"
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the outputs; returns 0. Everything is computed before anything is written."""
     design, cfg = design_and_config(args)
-    if args.trajectory == "validation":
+    user = motion_source(cfg, args.trajectory)
+    if user is not None:
+        if args.moment is not None:
+            moment: tuple[float, ...] = tuple(args.moment)
+        else:
+            moment = user.external_moment if isinstance(user, PointToPointMotion) else (0.0, 0.0, 0.0)
+        if args.forward and isinstance(user, SampledMotion):
+            steps = np.diff(user.t)
+            if np.ptp(steps) > 1e-6 * float(np.mean(steps)):
+                raise ConfigError(
+                    "--forward",
+                    f"needs uniformly spaced times; the steps of {user.source} vary from {steps.min():.6g} to "
+                    f"{steps.max():.6g} s",
+                )
+        result = _user_result(design, user, moment)
+    elif args.trajectory == "validation":
         if "simulation" not in cfg:
-            raise ConfigError("simulation", "the validation motion needs a [simulation] section (or --trajectory 1|2)")
+            raise ConfigError(
+                "simulation", "the validation motion needs a [simulation] section (or --trajectory 1|2|motion|FILE.csv)"
+            )
         settings = simulation_settings(cfg["simulation"])
         if args.moment is not None:
             from dataclasses import replace
@@ -167,6 +215,8 @@ def run(args: argparse.Namespace) -> int:
     info = summary(result, design)
     info["trajectory"] = args.trajectory
     info["external_moment_Nm"] = list(moment)
+    if user is not None:
+        info["rates"] = _rates_of(user)
     replay: ReplayResult | None = None
     if args.forward:
         dt_out = float(result.trajectory.t[1] - result.trajectory.t[0])

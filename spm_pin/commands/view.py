@@ -2,6 +2,7 @@
 
     spm-pin view CONFIG.toml                      # Eq. 30 trajectory 1
     spm-pin view CONFIG.toml --trajectory validation
+    spm-pin view CONFIG.toml --trajectory motion.csv        # a motion file (t,phi,theta,sigma)
 
 Starts meshcat's server (a subprocess on 127.0.0.1), prints the URL to open, and ends the server when
 the command ends (Ctrl-C, SIGTERM, SIGHUP or an error).
@@ -14,7 +15,7 @@ import signal
 import sys
 from types import FrameType
 
-from ._common import add_design_arguments, design_and_config, positive_float, simulation_of
+from ._common import add_design_arguments, design_and_config, positive_float, scenario_of
 
 NAME = "view"
 HELP = "live 3D view of a design in meshcat (plays a trajectory in a loop; Ctrl-C ends)"
@@ -22,10 +23,14 @@ HELP = "live 3D view of a design in meshcat (plays a trajectory in a loop; Ctrl-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``view``."""
-    from ..viz import SCENARIOS
-
     add_design_arguments(parser, config_required=True)
-    parser.add_argument("--trajectory", default="1", choices=SCENARIOS, help="motion to play (default 1)")
+    parser.add_argument(
+        "--trajectory",
+        default="1",
+        metavar="1|2|validation|motion|FILE.csv",
+        help="motion to play (default 1): an Eq. 30 trajectory, [simulation] (validation), [simulation.motion] "
+        "(motion) or a motion file",
+    )
     parser.add_argument("--fps", type=positive_float, default=30.0, help="frames per second (default 30)")
     parser.add_argument("--slowdown", type=positive_float, metavar="X", help="playback time per motion time")
     parser.add_argument("--loops", type=int, metavar="N", help="stop after N loops (default: until Ctrl-C)")
@@ -38,12 +43,10 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Start meshcat, load the scene, play the motion until Ctrl-C; the server is terminated on exit."""
-    from ..viz import build_scene, load_visual_model, meshcat_server, motion_frames, play_loop, scenario_motion
+    from ..viz import build_scene, load_visual_model, meshcat_server, motion_frames, play_loop
 
     design, cfg = design_and_config(args)
-    trajectory, slowdown = scenario_motion(
-        design, simulation_of(cfg, args.trajectory), args.trajectory, fps=args.fps, slowdown=args.slowdown
-    )
+    trajectory, slowdown = scenario_of(design, cfg, args)
     vm = load_visual_model(design)
     frames = motion_frames(vm, trajectory.t, trajectory.Q, trajectory.theta_in, fps=args.fps, slowdown=slowdown)
     previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}

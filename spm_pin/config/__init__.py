@@ -6,47 +6,15 @@ docs/configuration.md.
 
 from __future__ import annotations
 
-from .design import design_from_config, design_from_table, design_to_table
-from .settings import (
-    constraint_settings,
-    evaluation_settings,
-    section,
-    simulation_settings,
-    stiffness_settings,
-    workspace_settings,
-)
-from .study import (
-    AlgorithmSettings,
-    Bounds,
-    OutputSettings,
-    ParallelSettings,
-    StudyConfig,
-    VisualizationSettings,
-)
-from .toml import TOP_LEVEL_SECTIONS, check_keys, get_bool, get_float, get_int, get_str, get_vector, load_toml
+from . import design as _design
+from . import motion_file as _motion_file
+from . import settings as _settings
+from . import study as _study
+from . import toml as _toml
+from .design import *
+from .motion_file import *
+from .settings import *
+from .study import *
+from .toml import *
 
-__all__ = [
-    "TOP_LEVEL_SECTIONS",
-    "load_toml",
-    "check_keys",
-    "get_float",
-    "get_int",
-    "get_str",
-    "get_bool",
-    "get_vector",
-    "design_from_table",
-    "design_from_config",
-    "design_to_table",
-    "section",
-    "workspace_settings",
-    "constraint_settings",
-    "stiffness_settings",
-    "evaluation_settings",
-    "simulation_settings",
-    "Bounds",
-    "AlgorithmSettings",
-    "ParallelSettings",
-    "OutputSettings",
-    "VisualizationSettings",
-    "StudyConfig",
-]
+__all__ = [*_toml.__all__, *_design.__all__, *_settings.__all__, *_motion_file.__all__, *_study.__all__]

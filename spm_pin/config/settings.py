@@ -1,13 +1,14 @@
-"""The evaluation's sections ([workspace], [constraints], [stiffness]) and [simulation]: TOML tables ->
-typed settings."""
+"""The evaluation's sections ([workspace], [constraints], [stiffness]), [simulation] and [simulation.motion]:
+TOML tables -> typed settings."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
-from ..dynamics import SimulationSettings
+from ..dynamics import PROFILES, PointToPointMotion, SimulationSettings
 from ..errors import ConfigError
 from ..evaluate import CONSTRAINT_NAMES, GCI_MEASURES, ConstraintSettings, EvaluationSettings, WorkspaceSettings
 from ..stiffness import MOMENT_SETS, StiffnessSettings
@@ -23,10 +24,12 @@ __all__ = [
     "stiffness_settings",
     "evaluation_settings",
     "simulation_settings",
+    "MOTION_KEYS",
+    "motion_settings",
     "section",
 ]
 
-WORKSPACE_KEYS = ("n_phi", "n_tilt", "n_sigma", "tilt_max_deg", "gci_measure")
+WORKSPACE_KEYS = ("n_phi", "n_tilt", "n_sigma", "tilt_max_deg", "gci_measure", "torsion_max_deg")
 CONSTRAINT_KEYS = (
     "R0",
     "gap_min_deg",
@@ -34,10 +37,13 @@ CONSTRAINT_KEYS = (
     "T_max",
     "external_moment",
     "trajectory_samples",
+    "trajectories",
     "active",
 )
 STIFFNESS_KEYS = ("E", "G", "actuator_stiffness", "moment_box", "moment_set", "max_translation", "max_rotation")
 SIMULATION_KEYS = ("orientation0", "input_speed", "external_moment", "duration", "dt", "on_singularity")
+#: keys of [simulation.motion], the point-to-point motion of ``--trajectory motion``
+MOTION_KEYS = ("from", "to", "duration", "profile", "samples", "external_moment")
 
 
 def section(cfg: Mapping[str, Any], name: str) -> Mapping[str, Any]:
@@ -49,7 +55,8 @@ def section(cfg: Mapping[str, Any], name: str) -> Mapping[str, Any]:
 
 
 def workspace_settings(table: Mapping[str, Any], where: str = "workspace") -> WorkspaceSettings:
-    """Parse [workspace]: n_phi, n_tilt, n_sigma (1..360), tilt_max_deg (0, 90], gci_measure."""
+    """Parse [workspace]: n_phi, n_tilt, n_sigma (1..360), tilt_max_deg (0, 90], gci_measure, torsion_max_deg
+    (0, 180] (180: the full circle)."""
     check_keys(table, WORKSPACE_KEYS, where)
     return WorkspaceSettings(
         n_phi=get_int(table, "n_phi", where, 12, lo=1, hi=360),
@@ -57,6 +64,7 @@ def workspace_settings(table: Mapping[str, Any], where: str = "workspace") -> Wo
         n_sigma=get_int(table, "n_sigma", where, 12, lo=1, hi=360),
         tilt_max=math.radians(get_float(table, "tilt_max_deg", where, 45.0, lo=0.0, hi=90.0, lo_open=True)),
         gci_measure=get_str(table, "gci_measure", where, "mean", choices=GCI_MEASURES),
+        torsion_max=math.radians(get_float(table, "torsion_max_deg", where, 180.0, lo=0.0, hi=180.0, lo_open=True)),
     )
 
 
@@ -78,8 +86,24 @@ def constraint_settings(table: Mapping[str, Any], where: str = "constraints") ->
         T_max=get_float(table, "T_max", where, 15.0, lo=0.0, lo_open=True),
         external_moment=get_vector(table, "external_moment", where, 3, (5.0, 5.0, 5.0)),  # type: ignore[arg-type]
         trajectory_samples=get_int(table, "trajectory_samples", where, 200, lo=2, hi=100_000),
+        trajectories=_trajectories(table, where),
         active=tuple(n for n in CONSTRAINT_NAMES if n in active_raw),
     )
+
+
+def _trajectories(table: Mapping[str, Any], where: str) -> tuple[int, ...]:
+    """``trajectories``: a non-empty list of the Eq. 30 trajectories 1 and/or 2 for g7 (default both)."""
+    raw = table.get("trajectories", [1, 2])
+    if (
+        not isinstance(raw, list)
+        or not raw
+        or any(isinstance(x, bool) or x not in (1, 2) for x in raw)
+        or len(set(raw)) != len(raw)
+    ):
+        raise ConfigError(
+            f"{where}.trajectories", f"must list the Eq. 30 trajectories 1 and/or 2 once each, got {raw!r}"
+        )
+    return tuple(sorted(int(x) for x in raw))
 
 
 def stiffness_settings(table: Mapping[str, Any], where: str = "stiffness") -> StiffnessSettings:
@@ -105,11 +129,20 @@ def stiffness_settings(table: Mapping[str, Any], where: str = "stiffness") -> St
     )
 
 
-def evaluation_settings(cfg: Mapping[str, Any]) -> EvaluationSettings:
-    """The evaluation's sections of a whole config; missing sections take the defaults."""
+def evaluation_settings(cfg: Mapping[str, Any], coaxial: bool = True) -> EvaluationSettings:
+    """The evaluation's sections of a whole config; missing sections take the defaults.
+
+    For a general SPM (``coaxial = False``) g2, the gap between sliding units, does not apply: it is left out
+    of the default active constraints, and listing it in ``[constraints] active`` is an error.
+    """
+    constraints = constraint_settings(section(cfg, "constraints"))
+    if not coaxial:
+        if "g2" in section(cfg, "constraints").get("active", ()):
+            raise ConfigError("constraints.active", "g2 (gap between sliding units) does not apply to a general SPM")
+        constraints = replace(constraints, active=tuple(n for n in constraints.active if n != "g2"))
     return EvaluationSettings(
         workspace_settings(section(cfg, "workspace")),
-        constraint_settings(section(cfg, "constraints")),
+        constraints,
         stiffness_settings(section(cfg, "stiffness")),
     )
 
@@ -121,7 +154,11 @@ def simulation_settings(table: Any) -> SimulationSettings:
     where = "simulation"
     if not isinstance(table, Mapping):
         raise ConfigError(where, "must be a table")
-    check_keys(table, SIMULATION_KEYS, where)
+    check_keys(table, (*SIMULATION_KEYS, "motion"), where)
+    if "motion" in table and "orientation0" not in table:
+        raise ConfigError(
+            f"{where}.orientation0", "is required by the validation motion ([simulation.motion] is --trajectory motion)"
+        )
     ori = get_vector(table, "orientation0", where, 3)
     speed = get_vector(table, "input_speed", where, 3)
     moment = get_vector(table, "external_moment", where, 3, (0.0, 0.0, 0.0))
@@ -137,4 +174,28 @@ def simulation_settings(table: Any) -> SimulationSettings:
         duration,
         dt,
         mode,
+    )
+
+
+def motion_settings(table: Any, where: str = "simulation.motion") -> PointToPointMotion:
+    """Parse [simulation.motion], the rest-to-rest motion along the geodesic between two orientations:
+    ``from``, ``to`` (phi, theta, sigma) [deg], ``duration`` [s] > 0, ``profile`` (``"cubic"`` |
+    ``"quintic"``, default quintic), ``samples`` (integer in [2, 1000000], default 200), ``external_moment``
+    [N m] (default 0), base frame."""
+    if not isinstance(table, Mapping):
+        raise ConfigError(where, "must be a table")
+    check_keys(table, MOTION_KEYS, where)
+    start = get_vector(table, "from", where, 3)
+    end = get_vector(table, "to", where, 3)
+    duration = get_float(table, "duration", where, lo=0.0, lo_open=True)
+    profile = get_str(table, "profile", where, "quintic", choices=PROFILES)
+    samples = get_int(table, "samples", where, 200, lo=2, hi=1_000_000)
+    moment = get_vector(table, "external_moment", where, 3, (0.0, 0.0, 0.0))
+    return PointToPointMotion(
+        tuple(math.radians(x) for x in start),  # type: ignore[arg-type]
+        tuple(math.radians(x) for x in end),  # type: ignore[arg-type]
+        duration,
+        profile,
+        samples,
+        moment,  # type: ignore[arg-type]
     )

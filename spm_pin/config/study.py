@@ -11,7 +11,7 @@ from typing import Any
 
 from ..design import Design
 from ..errors import ConfigError
-from ..evaluate.settings import VARIABLE_NAMES, EvaluationSettings
+from ..evaluate.settings import VARIABLE_NAMES, EvaluationSettings, variable_names
 from ..paper import TABLE4
 from .design import design_from_table
 from .settings import evaluation_settings, section
@@ -38,28 +38,46 @@ VARIABLE_LIMITS = {
     "beta": (0.0, 90.0),
     "a": (0.0, math.inf),
     "R": (0.0, math.inf),
+    "gamma": (0.0, 90.0),
 }
 
 
 @dataclass(frozen=True)
 class Bounds:
-    """Bounds of x = (alpha1, alpha2, beta [deg], a, R [m]) (Table 4)."""
+    """Bounds of x = (alpha1, alpha2, beta [deg], a, R [m]) (Table 4), and of gamma [deg] as a sixth variable
+    when a general SPM's gamma is searched.
+
+    Attributes:
+        lower, upper: (n_var,) bounds in the units of files.
+        names: the variables, :data:`spm_pin.evaluate.VARIABLE_NAMES` (and ``"gamma"``).
+    """
 
     lower: tuple[float, ...] = TABLE4["lower"]
     upper: tuple[float, ...] = TABLE4["upper"]
+    names: tuple[str, ...] = VARIABLE_NAMES
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], where: str = "study.bounds") -> Bounds:
-        """Parse ``[study.bounds]``: per variable ``[lower, upper]``, lower < upper, within hard limits."""
+        """Parse ``[study.bounds]``: per variable ``[lower, upper]``, lower < upper, inside the open interval
+        of the variable's hard limits (angles in (0, 180) deg, beta and gamma in (0, 90] and (0, 90) deg)."""
         if not isinstance(table, Mapping):
             raise ConfigError(where, "must be a table of [lower, upper] pairs")
-        check_keys(table, VARIABLE_NAMES, where)
+        names = variable_names(6 if "gamma" in table else 5)
+        check_keys(table, (*VARIABLE_NAMES, "gamma"), where)
         lo, hi = [], []
-        for i, name in enumerate(VARIABLE_NAMES):
-            default = (TABLE4["lower"][i], TABLE4["upper"][i])
+        for i, name in enumerate(names):
+            default = (TABLE4["lower"][i], TABLE4["upper"][i]) if i < 5 else (0.0, 0.0)
             lim_lo, lim_hi = VARIABLE_LIMITS[name]
             pair = get_vector(
-                table, name, where, 2, default, lo=lim_lo, hi=lim_hi if math.isfinite(lim_hi) else None, lo_open=True
+                table,
+                name,
+                where,
+                2,
+                default,
+                lo=lim_lo,
+                hi=lim_hi if math.isfinite(lim_hi) else None,
+                lo_open=True,
+                hi_open=name in ("alpha1", "alpha2", "gamma"),
             )
             if not pair[0] < pair[1]:
                 raise ConfigError(f"{where}.{name}", f"lower bound must be below the upper bound, got {list(pair)}")
@@ -67,7 +85,7 @@ class Bounds:
             hi.append(pair[1])
         if hi[3] >= lo[4]:
             raise ConfigError(f"{where}.a", f"upper bound {hi[3]} m must be below the lower bound of R, {lo[4]} m")
-        return cls(tuple(lo), tuple(hi))
+        return cls(tuple(lo), tuple(hi), names)
 
 
 @dataclass(frozen=True)
@@ -250,10 +268,20 @@ class StudyConfig:
         out_dir = get_str(st, "out_dir", "study", "results")
         hv = get_vector(st, "hv_reference", "study", 2, (12.0, 1.0), lo=0.0, lo_open=True)
         bounds = Bounds.from_table(st.get("bounds", {}))
-        evaluation = evaluation_settings(cfg)
+        evaluation_settings(cfg)  # validates the sections before the design: their errors come first
         design_tab = dict(table("design"))
-        check_keys(design_tab, ("working_mode", "density", "name"), "design")
+        check_keys(design_tab, ("working_mode", "density", "name", "architecture", "gamma"), "design")
+        general = design_tab.get("architecture") == "general"
+        if "gamma" in bounds.names:
+            if not general:
+                raise ConfigError(
+                    "study.bounds.gamma", 'searches gamma of a general SPM: set [design] architecture = "general"'
+                )
+            if "gamma" in design_tab:
+                raise ConfigError("design.gamma", "is searched within [study.bounds] gamma: remove the fixed value")
+            design_tab["gamma"] = 0.5 * (bounds.lower[5] + bounds.upper[5])
         template = design_from_table({**_MIDPOINT, **design_tab}, cfg.get("mass"), cfg.get("stiffness"))
+        evaluation = evaluation_settings(cfg, coaxial=template.is_coaxial)  # no g2 without a guide
         for unused in ("simulation", "trajectories", "paper"):
             if unused in cfg:
                 raise ConfigError(unused, "is not used by a study; remove the section")

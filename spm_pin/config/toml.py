@@ -164,6 +164,7 @@ def get_vector(
     lo: float | None = None,
     hi: float | None = None,
     lo_open: bool = False,
+    hi_open: bool = False,
     allow_inf: bool = False,
 ) -> tuple[float, ...]:
     """A list of ``length`` numbers, each checked like :func:`get_float`."""
@@ -178,6 +179,15 @@ def get_vector(
     if len(raw) != length:
         raise ConfigError(name, f"must have {length} values, got {len(raw)}")
     return tuple(
-        get_float({f"{key}[{i}]": x}, f"{key}[{i}]", where, lo=lo, hi=hi, lo_open=lo_open, allow_inf=allow_inf)
+        get_float(
+            {f"{key}[{i}]": x},
+            f"{key}[{i}]",
+            where,
+            lo=lo,
+            hi=hi,
+            lo_open=lo_open,
+            hi_open=hi_open,
+            allow_inf=allow_inf,
+        )
         for i, x in enumerate(raw)
     )

@@ -1,47 +1,17 @@
-"""Closed-loop dynamics with Pinocchio: trajectories, inverse and forward dynamics, the validation motion."""
+"""Closed-loop dynamics with Pinocchio: trajectories, inverse and forward dynamics, the validation motion,
+user-defined motions."""
 
 from __future__ import annotations
 
-from .forward import (
-    TRACKING_TOLERANCE,
-    ForwardResult,
-    ReplayResult,
-    external_generalized_force,
-    replay_forward,
-    simulate_forward,
-)
-from .inverse import (
-    GRAVITY,
-    TorqueResult,
-    cached_model,
-    inverse_dynamics,
-    multiplier_solve,
-    trajectory_torques,
-    tree_torques,
-)
-from .trajectory import Trajectory, eq30_orientation, eq30_trajectory, input_driven_trajectory, trajectory_orientations
-from .validation import SimulationSettings, ValidationResult, validation_motion
+from . import forward as _forward
+from . import inverse as _inverse
+from . import motion as _motion
+from . import trajectory as _trajectory
+from . import validation as _validation
+from .forward import *
+from .inverse import *
+from .motion import *
+from .trajectory import *
+from .validation import *
 
-__all__ = [
-    "Trajectory",
-    "eq30_orientation",
-    "eq30_trajectory",
-    "input_driven_trajectory",
-    "trajectory_orientations",
-    "GRAVITY",
-    "TorqueResult",
-    "tree_torques",
-    "inverse_dynamics",
-    "cached_model",
-    "trajectory_torques",
-    "multiplier_solve",
-    "external_generalized_force",
-    "ForwardResult",
-    "simulate_forward",
-    "TRACKING_TOLERANCE",
-    "ReplayResult",
-    "replay_forward",
-    "SimulationSettings",
-    "ValidationResult",
-    "validation_motion",
-]
+__all__ = [*_trajectory.__all__, *_inverse.__all__, *_forward.__all__, *_validation.__all__, *_motion.__all__]

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
 from ..errors import UnreachableError
-from ..kinematics.ik import v_axes, w_axes
+from ..kinematics.ik import u_axes, v_axes, w_axes
 from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
 from ..model.closed_loop import SpmModel
 from .trajectory import Trajectory, eq30_trajectory
@@ -98,9 +98,10 @@ def inverse_dynamics(
     """
     Q, th = traj.Q, traj.theta_in
     v_ax, w_ax = v_axes(spm.design, th), w_axes(spm.design, Q)
-    rates = leg_rates_given_inputs(v_ax, w_ax, traj.omega, traj.theta_dot)
+    u = u_axes(spm.design)
+    rates = leg_rates_given_inputs(v_ax, w_ax, traj.omega, traj.theta_dot, u)
 
-    acc = leg_accelerations_given_inputs(v_ax, w_ax, traj.omega, traj.omega_dot, rates, traj.theta_ddot)
+    acc = leg_accelerations_given_inputs(v_ax, w_ax, traj.omega, traj.omega_dot, rates, traj.theta_ddot, u)
     n, nv = len(traj), spm.model.nv
     q = spm.configuration(Q, th)
     vq = np.zeros((n, nv))
@@ -108,7 +109,7 @@ def inverse_dynamics(
     vq[:, spm.idx_v] = rates
     aq[:, spm.idx_v] = acc
     tau_tree = tree_torques(spm, q, vq, aq, num_threads)
-    G_legs, Jinv = admissible_velocity_map(v_ax, w_ax)  # (n, leg, joint, k), A^-1 B
+    G_legs, Jinv = admissible_velocity_map(v_ax, w_ax, u)  # (n, leg, joint, k), A^-1 B
     tau_dyn = np.einsum("nljk,nlj->nk", G_legs, tau_tree[:, spm.idx_v])  # tau = G^T tau_tree
     m = np.broadcast_to(np.asarray(external_moment, dtype=float), (n, 3))
     tau_ext = -np.einsum("nik,ni->nk", Jinv, m)  # -J^-T m (Eq. 18), J^-1 = A^-1 B
@@ -131,7 +132,7 @@ def cached_model(design: Design) -> SpmModel:
     Not thread-safe: use one process (or one thread) per model, as the optimizer's workers do.
     """
     spm = _CACHE.get("model")
-    if spm is None:
+    if spm is None or spm.design.architecture != design.architecture:  # link names differ
         spm = _CACHE["model"] = SpmModel.build(design)
     elif spm.design != design:
         spm.update(design)

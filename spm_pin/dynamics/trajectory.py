@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..kinematics.ik import inverse_kinematics, require_reachable, v_axes, w_axes
+from ..kinematics.ik import inverse_kinematics, require_reachable, u_axes, v_axes, w_axes
 from ..kinematics.jacobians import jacobians
 from ..kinematics.orientation import orientation_angles, orientation_matrix, rate_map, rate_map_dot
 from ..kinematics.rates import closure_bias, input_rates, leg_rates_given_inputs
@@ -94,7 +94,7 @@ def eq30_trajectory(design: Design, which: int, n_samples: int = 200, t: ArrayLi
     omega = np.einsum("nij,nj->ni", Phi, rate)  # Eq. 9
     Phi_dot = rate_map_dot(ang[:, 0], ang[:, 1], rate[:, 0], rate[:, 1])
     omega_dot = np.einsum("nij,nj->ni", Phi, acc) + np.einsum("nij,nj->ni", Phi_dot, rate)
-    theta_dot, theta_ddot = input_rates(ik.v, ik.w, omega, omega_dot)
+    theta_dot, theta_ddot = input_rates(ik.v, ik.w, omega, omega_dot, u_axes(design))
     theta_in = np.unwrap(ik.theta_in, axis=0) if len(times) > 1 else ik.theta_in
     return Trajectory(times, ang, Q, omega, omega_dot, theta_in, theta_dot, theta_ddot)
 
@@ -117,10 +117,11 @@ def input_driven_trajectory(
     thd = np.asarray(theta_dot, dtype=float).reshape(-1, 3)
     thdd = np.asarray(theta_ddot, dtype=float).reshape(-1, 3)
     v, w = v_axes(design, th), w_axes(design, Q)
-    A, b = jacobians(v, w)
+    u = u_axes(design)
+    A, b = jacobians(v, w, u)
     omega = np.linalg.solve(A, (b * thd)[..., None])[..., 0]  # Eq. 6
-    rates = leg_rates_given_inputs(v, w, omega, thd)
-    c = closure_bias(A, v, w, omega, rates)
+    rates = leg_rates_given_inputs(v, w, omega, thd, u)
+    c = closure_bias(A, v, w, omega, rates, u)
     omega_dot = np.linalg.solve(A, (b * thdd + c)[..., None])[..., 0]
     ori = orientation_angles(Q)
     if len(ori) > 1:

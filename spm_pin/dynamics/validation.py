@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from ..design import Design
 from ..errors import SingularityError
-from ..kinematics.ik import solve_ik, v_axes, w_axes
+from ..kinematics.ik import solve_ik, u_axes, v_axes, w_axes
 from ..kinematics.jacobians import jacobians, normalized_det_a
 from ..kinematics.orientation import orientation_matrix
 from ..kinematics.tracking import serial_events, track_forward
@@ -111,6 +111,6 @@ def validation_motion(design: Design, settings: SimulationSettings) -> Validatio
     spm = cached_model(design)
     torques = inverse_dynamics(spm, traj, settings.external_moment)
     v, w = v_axes(design, path), w_axes(design, Q)
-    _, b = jacobians(v, w)
+    _, b = jacobians(v, w, u_axes(design))
     det_a = normalized_det_a(v, w)
     return ValidationResult(traj, torques, events, parallel, b, det_a)

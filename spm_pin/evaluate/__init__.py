@@ -2,32 +2,13 @@
 
 from __future__ import annotations
 
-from .evaluator import Evaluator, evaluate, paper_reference, trajectory_torques_1thread
-from .result import UNASSEMBLABLE_RANK, UNREACHABLE_PENALTY, VIOLATION_CAP, Diagnostics, Evaluation, finite_violation
-from .settings import (
-    CONSTRAINT_NAMES,
-    GCI_MEASURES,
-    VARIABLE_NAMES,
-    ConstraintSettings,
-    EvaluationSettings,
-    WorkspaceSettings,
-)
+from . import evaluator as _evaluator
+from . import result as _result
+from . import settings as _settings
+from . import symmetry as _symmetry
+from .evaluator import *
+from .result import *
+from .settings import *
+from .symmetry import *
 
-__all__ = [
-    "CONSTRAINT_NAMES",
-    "VARIABLE_NAMES",
-    "GCI_MEASURES",
-    "WorkspaceSettings",
-    "ConstraintSettings",
-    "EvaluationSettings",
-    "UNREACHABLE_PENALTY",
-    "VIOLATION_CAP",
-    "UNASSEMBLABLE_RANK",
-    "Diagnostics",
-    "Evaluation",
-    "finite_violation",
-    "Evaluator",
-    "trajectory_torques_1thread",
-    "evaluate",
-    "paper_reference",
-]
+__all__ = [*_settings.__all__, *_result.__all__, *_symmetry.__all__, *_evaluator.__all__]

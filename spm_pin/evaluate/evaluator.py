@@ -20,29 +20,19 @@ from ..dynamics import trajectory_torques
 from ..dynamics.trajectory import trajectory_orientations
 from ..errors import SpmError
 from ..inertia import total_mass
-from ..kinematics.ik import closure_miss, inverse_kinematics, min_unit_gap
+from ..kinematics.ik import closure_miss, inverse_kinematics, min_unit_gap, u_axes
 from ..kinematics.jacobians import inverse_condition, kinematic_jacobian
 from ..kinematics.orientation import orientation_matrix
 from ..paper import TABLE5
 from ..stiffness.vjm import cartesian_compliance
 from .result import UNREACHABLE_PENALTY, Diagnostics, Evaluation, finite_violation
 from .settings import CONSTRAINT_NAMES, VARIABLE_NAMES, EvaluationSettings
+from .symmetry import GridReduction, grid_reduction
 
 __all__ = ["Evaluator", "trajectory_torques_1thread", "evaluate", "paper_reference"]
 
 Array = NDArray[np.float64]
 log = logging.getLogger(__name__)
-
-
-def _tilt_band_weights(tilts: Array, tilt_max: float) -> Array:
-    """Solid angle of the band of pointing directions each tilt level stands for (``"area"`` measure)."""
-    t = np.asarray(tilts, dtype=float)
-    if t.size == 1:
-        return np.ones(1)
-    mid = 0.5 * (t[1:] + t[:-1])
-    lo = np.concatenate([[0.0], mid])
-    hi = np.concatenate([mid, [tilt_max]])
-    return np.cos(lo) - np.cos(hi)
 
 
 class Evaluator:
@@ -56,44 +46,11 @@ class Evaluator:
     def __init__(self, settings: EvaluationSettings | None = None, template: Design | None = None) -> None:
         self.settings = settings if settings is not None else EvaluationSettings()
         self.template = template if template is not None else Design.from_degrees(60.0, 90.0, 90.0, 0.01, 0.2)
-        ws = self.settings.workspace
-        self.grid = ws.grid()  # (n, 3) [rad]
-        phi, tilt, sigma = self.grid.T
-        # symmetry classes: (tilt, sigma - phi mod 2 pi), rounded so that equal angles compare equal
-        psi = np.mod(sigma - phi, 2.0 * np.pi)
-        psi_key = np.round(psi * 1e9).astype(np.int64) % int(round(2.0 * np.pi * 1e9))
-        tilt_key = np.round(tilt * 1e9).astype(np.int64)
-        keys = np.stack([tilt_key, psi_key], axis=-1)
-        uniq, first, inverse, counts = np.unique(
-            keys, axis=0, return_index=True, return_inverse=True, return_counts=True
-        )
-        self._class_of_point = inverse.ravel()
-        self._reduced = self.grid[first]  # one representative per class (its own phi), exact orientation
-        self._Q_reduced = orientation_matrix(self._reduced[:, 0], self._reduced[:, 1], self._reduced[:, 2])
-        # rotation about z taking each class representative to each grid point: Q_k = Rz(g_k) Q_rep
-        g_k = phi - self._reduced[self._class_of_point, 0]
-        cg, sg = np.cos(g_k), np.sin(g_k)
-        self._rot_of_point = np.zeros((g_k.size, 3, 3))
-        self._rot_of_point[:, 0, 0], self._rot_of_point[:, 0, 1] = cg, -sg
-        self._rot_of_point[:, 1, 0], self._rot_of_point[:, 1, 1] = sg, cg
-        self._rot_of_point[:, 2, 2] = 1.0
-        counts = counts.astype(float)
-        if ws.gci_measure == "mean":
-            weights = counts
-        else:
-            tilts = np.linspace(0.0, ws.tilt_max, ws.n_tilt) if ws.n_tilt > 1 else np.array([ws.tilt_max])
-            band = _tilt_band_weights(tilts, ws.tilt_max)
-            level = np.argmin(np.abs(self._reduced[:, 1][:, None] - tilts[None, :]), axis=1)
-            # each grid point of a tilt level shares the band equally
-            per_level = np.bincount(level, weights=counts, minlength=tilts.size)
-            weights = counts * band[level] / per_level[level]
-        self._weights = weights / weights.sum()
-        self._counts = counts
+        self.grid = self.settings.workspace.grid()  # (n, 3) [rad]
+        self._reductions: dict[bool, GridReduction] = {}
         cs = self.settings.constraints
         if "g7" in cs.active:
-            traj = np.concatenate(
-                [trajectory_orientations(1, cs.trajectory_samples), trajectory_orientations(2, cs.trajectory_samples)]
-            )
+            traj = np.concatenate([trajectory_orientations(which, cs.trajectory_samples) for which in cs.trajectories])
             self._Q_traj: Array | None = orientation_matrix(traj[:, 0], traj[:, 1], traj[:, 2])
         else:
             self._Q_traj = None
@@ -105,13 +62,24 @@ class Evaluator:
 
     @property
     def n_classes(self) -> int:
-        """Number of distinct (tilt, sigma - phi) classes the kinematic quantities are computed on."""
-        return int(self._reduced.shape[0])
+        """Number of symmetry classes the kinematic quantities of the template's architecture are computed on
+        (distinct (tilt, sigma - phi) for a coaxial SPM, every grid point for a general one)."""
+        return int(self.reduction(self.template).reduced.shape[0])
+
+    def reduction(self, design: Design) -> GridReduction:
+        """The grid's symmetry classes for ``design``'s architecture (computed once per architecture)."""
+        key = design.is_coaxial
+        if key not in self._reductions:
+            self._reductions[key] = grid_reduction(self.settings.workspace, z_symmetric=key)
+        return self._reductions[key]
 
     def design(self, x: Sequence[float]) -> Design:
-        """The template design with the variables x = (alpha1, alpha2, beta [deg], a, R [m])."""
-        a1, a2, b, a, R = (float(v) for v in x)
-        return self.template.with_variables(math.radians(a1), math.radians(a2), math.radians(b), a, R)
+        """The template design with the variables x = (alpha1, alpha2, beta [deg], a, R [m]) or, for a general
+        template, optionally (..., gamma [deg]) as a sixth."""
+        vals = [float(v) for v in x]
+        a1, a2, b, a, R = vals[:5]
+        gamma = math.radians(vals[5]) if len(vals) > 5 else None
+        return self.template.with_variables(math.radians(a1), math.radians(a2), math.radians(b), a, R, gamma)
 
     def evaluate_variables(self, x: Sequence[float]) -> Evaluation:
         """:meth:`evaluate` of :meth:`design` (x in degrees / metres)."""
@@ -121,22 +89,26 @@ class Evaluator:
         """Per grid point (full grid, expanded from the symmetry classes): ``inverse_condition``,
         ``miss`` (closure miss angle [rad], max over legs, see :func:`closure_miss`) and ``gap`` [rad]."""
         ic, miss, gap = self._kinematics(design)
-        idx = self._class_of_point
+        idx = self.reduction(design).class_of_point
         return {"inverse_condition": ic[idx], "miss": miss[idx], "gap": gap[idx]}
 
     def _kinematics(self, design: Design) -> tuple[Array, Array, Array]:
-        ik = inverse_kinematics(design, self._Q_reduced)
-        ic = inverse_condition(kinematic_jacobian(ik.v, ik.w))
-        return ic, closure_miss(design, ik), min_unit_gap(ik.theta_in)
+        """Per class: 1/kappa, closure miss [rad] and, for a coaxial SPM, the smallest gap on the guide [rad]
+        (+inf for a general SPM, which has no guide)."""
+        ik = inverse_kinematics(design, self.reduction(design).Q_reduced)
+        ic = inverse_condition(kinematic_jacobian(ik.v, ik.w, u_axes(design)))
+        gap = min_unit_gap(ik.theta_in) if design.is_coaxial else np.full(ic.shape, np.inf)
+        return ic, closure_miss(design, ik), gap
 
     def evaluate(self, design: Design) -> Evaluation:
         """Objectives, constraints and diagnostics of ``design`` (never raises for a geometric failure)."""
         cs = self.settings.constraints
-        active = cs.active
+        active = cs.active if design.is_coaxial else tuple(n for n in cs.active if n != "g2")  # no guide
         deg = np.degrees
+        red = self.reduction(design)
         mass = float(total_mass(design))
         ic, miss, gap = self._kinematics(design)
-        gci = float(np.dot(self._weights, ic))
+        gci = float(np.dot(red.weights, ic))  # Eq. 22
         k_ic = int(np.argmin(ic))
         # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
         k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
@@ -146,8 +118,12 @@ class Evaluator:
             traj_miss = float(closure_miss(design, inverse_kinematics(design, self._Q_traj)).max())
         g = dict.fromkeys(CONSTRAINT_NAMES)
         r_sin = design.R * math.sin(design.alpha1)
-        g["g1"] = 1.0 - r_sin / cs.R0
-        g["g2"] = 1.0 - float(gap[k_gap]) / cs.gap_min
+        # g1 (Eq. 25b): the base's size, the guide's radius R sin(alpha1) when coaxial; for a general SPM
+        # the radius R sin(gamma) of the circle of the actuated joints R u_i
+        # (docs/model.md, 'The optimization problem')
+        base_radius = r_sin if design.is_coaxial else design.R * math.sin(design.gamma)
+        g["g1"] = 1.0 - base_radius / cs.R0
+        g["g2"] = 1.0 - float(gap[k_gap]) / cs.gap_min if design.is_coaxial else None
         g3 = max(max_miss, traj_miss or 0.0) / math.pi  # normalized: the miss angle is at most pi
         g["g3"] = g3
         reachable = g3 <= 0.0
@@ -155,14 +131,16 @@ class Evaluator:
             "gci": gci,
             "gci_measure": self.settings.workspace.gci_measure,
             "min_inverse_condition": float(ic[k_ic]),
-            "at_min_inverse_condition_deg": tuple(float(v) for v in deg(self._reduced[k_ic])),
-            "min_gap_deg": float(deg(gap[k_gap])),
-            "at_min_gap_deg": tuple(float(v) for v in deg(self._reduced[k_gap])),
+            "at_min_inverse_condition_deg": tuple(float(v) for v in deg(red.reduced[k_ic])),
+            "min_gap_deg": float(deg(gap[k_gap])) if design.is_coaxial else None,
+            "at_min_gap_deg": tuple(float(v) for v in deg(red.reduced[k_gap])) if design.is_coaxial else None,
             "max_closure_miss_rad": max_miss,
-            "unreachable_points": int(self._counts[miss > 0.0].sum()),
+            "unreachable_points": int(red.counts[miss > 0.0].sum()),
             "trajectory_closure_miss_rad": traj_miss,
             "R_sin_alpha1_m": r_sin,
         }
+        if not design.is_coaxial:
+            diag["R_sin_gamma_m"] = base_radius
         if not reachable:
             g["g4"] = UNREACHABLE_PENALTY
             for name in ("g5", "g6", "g7"):
@@ -178,9 +156,7 @@ class Evaluator:
             if "g7" in active:
                 self._torques(design, g, diag)
         constraints = tuple(None if g[n] is None else finite_violation(g[n]) for n in CONSTRAINT_NAMES)  # type: ignore[arg-type]
-        variables = tuple(
-            float(v) for v in (deg(design.alpha1), deg(design.alpha2), deg(design.beta), design.a, design.R)
-        )
+        variables = tuple(float(v) for v in design.degrees.values())
         return Evaluation(
             variables,  # type: ignore[arg-type]
             mass,
@@ -193,8 +169,8 @@ class Evaluator:
     def deflections(self, design: Design) -> tuple[Array, Array, Array, Array]:
         """Worst deflections over the full grid (Eqs. 27, 28), as :func:`spm_pin.stiffness.worst_deflections`.
 
-        The compliance K^-1 is computed once per symmetry class and rotated to every grid point: rotating
-        the whole mechanism by g about z (possible because the inputs are coaxial) maps the orientation Q to
+        For a coaxial SPM the compliance K^-1 is computed once per symmetry class and rotated to every grid
+        point (a general SPM has one class per point): rotating the whole mechanism by g about z maps Q to
         Rz(g) Q and the compliance about O to diag(Rz, Rz) C diag(Rz, Rz)^T, while the moment box stays fixed
         in the base frame; the worst case over the box is then taken at each of the n grid points.
         ``tests/test_evaluate.py`` checks the result against ``worst_deflections`` on the full grid.
@@ -205,9 +181,10 @@ class Evaluator:
             largest rotation (phi, tilt, sigma) [rad].
         """
         st = self.settings.stiffness
-        C = cartesian_compliance(design, st, self._reduced, check_reachable=False)
-        Cm = C[:, :, 3:][self._class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
-        Rz = self._rot_of_point
+        red = self.reduction(design)
+        C = cartesian_compliance(design, st, red.reduced, check_reachable=False)
+        Cm = C[:, :, 3:][red.class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
+        Rz = red.rot_of_point
         D = np.empty_like(Cm)
         D[:, :3] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, :3], Rz, optimize=False)
         D[:, 3:] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, 3:], Rz, optimize=False)
@@ -239,12 +216,12 @@ class Evaluator:
     def _torques(self, design: Design, g: dict[str, float | None], diag: dict[str, Any]) -> None:
         cs = self.settings.constraints
         best: tuple[float, int, int, float] | None = None
-        per: list[float] = []
+        per: list[float | None] = [None, None]
         try:
-            for which in (1, 2):
+            for which in cs.trajectories:
                 res = trajectory_torques_1thread(design, which, cs.trajectory_samples, cs.external_moment)
                 peak, leg, time = _torque_peak(res)
-                per.append(peak)
+                per[which - 1] = finite_violation(peak)
                 if best is None or peak > best[0]:
                     best = (peak, which, leg, time)
         except SpmError as err:  # unreachable or singular along a trajectory
@@ -260,7 +237,7 @@ class Evaluator:
             max_torque_trajectory=which,
             max_torque_leg=leg,
             max_torque_time_s=time,
-            max_torque_per_trajectory_Nm=(finite_violation(per[0]), finite_violation(per[1])),
+            max_torque_per_trajectory_Nm=(per[0], per[1]),
         )
 
 
@@ -282,7 +259,10 @@ def evaluate(design: Design, settings: EvaluationSettings | None = None) -> Eval
 
 def paper_reference(design: Design, tol_deg: float = 0.05, tol_m: float = 5e-5) -> tuple[str, dict[str, float]] | None:
     """The paper's Table 5 entry whose variables match ``design`` within the published rounding, as
-    (name, {"mass", "mgci", "min_inverse_condition"}), or ``None``."""
+    (name, {"mass", "mgci", "min_inverse_condition"}), or ``None`` (always for a general SPM: the paper's
+    designs are coaxial)."""
+    if not design.is_coaxial:
+        return None
     d = design.degrees
     for name, ref in TABLE5.items():
         x = dict(zip(VARIABLE_NAMES, ref["x"], strict=True))  # type: ignore[call-overload]

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .settings import CONSTRAINT_NAMES, VARIABLE_NAMES
+from .settings import CONSTRAINT_NAMES, variable_names
 
 __all__ = [
     "UNREACHABLE_PENALTY",
@@ -47,16 +47,19 @@ class Diagnostics:
         gci: the GCI (1 - MGCI) with the configured measure.
         min_inverse_condition: min 1/kappa(J) over the grid, and ``at_min_inverse_condition_deg``, the
             orientation (phi, tilt, sigma) [deg] where it occurs (one representative of its symmetry class).
-        min_gap_deg: smallest gap between neighbouring sliding units [deg] over the grid, ``at_min_gap_deg``.
+        min_gap_deg: smallest gap between neighbouring sliding units [deg] over the grid, ``at_min_gap_deg``
+            (``None`` for a general SPM, which has no guide).
         max_closure_miss_rad: largest closure miss angle [rad] over the grid (0 = reachable, see
             :func:`closure_miss`); ``unreachable_points``: grid points (counted on the full grid) with no
             real IK; ``trajectory_closure_miss_rad``: the same along Eq. 30 (``None`` if g7 is inactive).
-        R_sin_alpha1_m: R sin(alpha1) [m] (g1).
+        R_sin_alpha1_m: R sin(alpha1) [m] (g1 of a coaxial SPM); ``R_sin_gamma_m``: R sin(gamma) [m] (g1 of a
+            general SPM, ``None`` for a coaxial one).
         max_translation_m, max_rotation_rad: worst deflections (Eq. 28), their components
             ``translation_m``, ``rotation_rad`` and orientations ``at_max_translation_deg``,
             ``at_max_rotation_deg``; ``moment_set`` the reading of the moment box.
         max_torque_Nm: max tau_a over both trajectories, on ``max_torque_trajectory`` (1 or 2),
-            ``max_torque_leg`` (1-3), at ``max_torque_time_s``; ``max_torque_per_trajectory_Nm``.
+            ``max_torque_leg`` (1-3), at ``max_torque_time_s``; ``max_torque_per_trajectory_Nm`` (trajectories
+            1 and 2 of Eq. 30; ``None`` for one not among ``constraints.trajectories``).
         Fields of constraints that were not computed are ``None``.
     """
 
@@ -64,8 +67,8 @@ class Diagnostics:
     gci_measure: str
     min_inverse_condition: float
     at_min_inverse_condition_deg: tuple[float, float, float]
-    min_gap_deg: float
-    at_min_gap_deg: tuple[float, float, float]
+    min_gap_deg: float | None
+    at_min_gap_deg: tuple[float, float, float] | None
     max_closure_miss_rad: float
     unreachable_points: int
     trajectory_closure_miss_rad: float | None
@@ -81,8 +84,9 @@ class Diagnostics:
     max_torque_trajectory: int | None = None
     max_torque_leg: int | None = None
     max_torque_time_s: float | None = None
-    max_torque_per_trajectory_Nm: tuple[float, float] | None = None
+    max_torque_per_trajectory_Nm: tuple[float | None, float | None] | None = None
     note: str | None = None
+    R_sin_gamma_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -90,7 +94,7 @@ class Evaluation:
     """Objectives, constraints (<= 0 feasible) and diagnostics of one design.
 
     Attributes:
-        variables: (alpha1, alpha2, beta [deg], a, R [m]).
+        variables: (alpha1, alpha2, beta [deg], a, R [m]), and gamma [deg] for a general SPM.
         mass: f1 = m_spm [kg].
         mgci: f2 = 1 - GCI.
         constraints: g1..g7 (``None`` = not computed: inactive).
@@ -98,7 +102,7 @@ class Evaluation:
         diagnostics: see :class:`Diagnostics`.
     """
 
-    variables: tuple[float, float, float, float, float]
+    variables: tuple[float, ...]
     mass: float
     mgci: float
     constraints: tuple[float | None, ...]
@@ -151,7 +155,7 @@ class Evaluation:
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict: variables, objectives, constraints, feasible, violated, active, diagnostics."""
         return {
-            "variables": dict(zip(VARIABLE_NAMES, self.variables, strict=True)),
+            "variables": dict(zip(variable_names(len(self.variables)), self.variables, strict=True)),
             "objectives": self.objectives,
             "constraints": self.constraint_values,
             "feasible": self.feasible,

@@ -14,6 +14,7 @@ from ..stiffness.settings import StiffnessSettings
 __all__ = [
     "CONSTRAINT_NAMES",
     "VARIABLE_NAMES",
+    "variable_names",
     "GCI_MEASURES",
     "WorkspaceSettings",
     "ConstraintSettings",
@@ -31,6 +32,13 @@ CONSTRAINT_NAMES: tuple[str, ...] = ("g1", "g2", "g3", "g4", "g5", "g6", "g7")
 VARIABLE_NAMES: tuple[str, ...] = ("alpha1", "alpha2", "beta", "a", "R")
 
 
+def variable_names(n: int) -> tuple[str, ...]:
+    """The names of n design variables: the five of Eq. 19, then gamma [deg] as a sixth (a general SPM)."""
+    if n not in (5, 6):
+        raise ValueError(f"a design has 5 or 6 variables, got {n}")
+    return VARIABLE_NAMES + ("gamma",) * (n - 5)
+
+
 GCI_MEASURES = ("mean", "area")
 
 
@@ -42,6 +50,9 @@ class WorkspaceSettings:
         n_phi, n_tilt, n_sigma: grid points along azimuth, tilt, torsion (>= 1).
         tilt_max: largest tilt [rad] (grid from 0 to tilt_max inclusive); file key ``tilt_max_deg``.
         gci_measure: ``"mean"`` (Eq. 22's plain mean over the n1 n2 n3 points) or ``"area"``.
+        torsion_max: torsion range [rad]: pi for the full circle (the paper's unlimited roll, default), less
+            for the torsion range +-torsion_max of a mechanism that cannot roll without limit (a general SPM);
+            file key ``torsion_max_deg``.
     """
 
     n_phi: int = 12
@@ -49,10 +60,11 @@ class WorkspaceSettings:
     n_sigma: int = 12
     tilt_max: float = math.radians(45.0)
     gci_measure: str = "mean"
+    torsion_max: float = math.pi
 
     def grid(self) -> Array:
         """(n, 3) orientations (phi, tilt, sigma) [rad] (:func:`spm_pin.kinematics.workspace_grid`)."""
-        return workspace_grid(self.n_phi, self.n_tilt, self.n_sigma, self.tilt_max)
+        return workspace_grid(self.n_phi, self.n_tilt, self.n_sigma, self.tilt_max, self.torsion_max)
 
 
 @dataclass(frozen=True)
@@ -66,6 +78,7 @@ class ConstraintSettings:
         T_max: g7 maximum continuous actuator torque [N m] (15).
         external_moment: g7 moment on the platform along Eq. 30, base frame [N m] ((5, 5, 5)).
         trajectory_samples: time samples per Eq. 30 trajectory over [0, 2 pi] s (>= 200 for the paper).
+        trajectories: the Eq. 30 trajectories of g7 (default both: (1, 2)).
         active: the constraints that count towards feasibility (default all seven).
     """
 
@@ -75,6 +88,7 @@ class ConstraintSettings:
     T_max: float = 15.0
     external_moment: tuple[float, float, float] = (5.0, 5.0, 5.0)
     trajectory_samples: int = 200
+    trajectories: tuple[int, ...] = (1, 2)
     active: tuple[str, ...] = CONSTRAINT_NAMES
 
 

@@ -1,4 +1,4 @@
-"""Leg axes (paper Eqs. 2-5) and inverse kinematics of the coaxial SPM, batched over orientations.
+"""Leg axes (paper Eqs. 2-5) and inverse kinematics of the SPM, batched over orientations.
 
 Axes arrays are (n, 3, 3) indexed [sample, leg, xyz]; input angles ``theta_in`` (n, 3) [rad] (never called
 ``theta``, the paper's tilt). Conventions: docs/conventions.md.
@@ -20,6 +20,8 @@ __all__ = [
     "require_reachable",
     "ETA",
     "U_AXES",
+    "u_star",
+    "u_axes",
     "w_star",
     "w_axes",
     "v_axes",
@@ -43,6 +45,22 @@ ETA: Array = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
 U_AXES: Array = np.tile(np.array([0.0, 0.0, -1.0]), (3, 1))
 
 
+def u_star(gamma: float) -> Array:
+    """u_i = [-sin eta_i sin gamma, cos eta_i sin gamma, -cos gamma] (Eq. 2). Shape (3, 3) [leg, xyz].
+
+    gamma = 0 gives exactly :data:`U_AXES`.
+    """
+    if gamma == 0.0:
+        return U_AXES.copy()
+    sg, cg = np.sin(gamma), np.cos(gamma)
+    return np.stack([-np.sin(ETA) * sg, np.cos(ETA) * sg, np.full(3, -cg)], axis=-1)
+
+
+def u_axes(design: Design) -> Array:
+    """The actuated axes u_i of a design (Eq. 2), fixed in the base frame. Shape (3, 3) [leg, xyz]."""
+    return u_star(design.gamma)
+
+
 def w_star(beta: float) -> Array:
     """w_i* = [-sin eta_i sin beta, cos eta_i sin beta, cos beta] (Eq. 5). Shape (3, 3) [leg, xyz]."""
     sb, cb = np.sin(beta), np.cos(beta)
@@ -56,13 +74,27 @@ def w_axes(design: Design, Q: ArrayLike) -> Array:
 
 
 def v_axes(design: Design, theta_in: ArrayLike) -> Array:
-    """v_i = [sin(theta_i - eta_i) sin a1, cos(theta_i - eta_i) sin a1, -cos a1] (Eq. 3, gamma = 0).
+    """The intermediate axes v_i (Eq. 3): u_i's cone of half-angle alpha1, turned by theta_i about u_i.
 
+    Coaxial (gamma = 0): v_i = [sin(theta_i - eta_i) sin a1, cos(theta_i - eta_i) sin a1, -cos a1].
     theta_in: (n, 3) input angles [rad] -> (n, 3, 3).
     """
-    th = np.asarray(theta_in, dtype=float).reshape(-1, 3) - ETA
     s1, c1 = np.sin(design.alpha1), np.cos(design.alpha1)
-    return np.stack([np.sin(th) * s1, np.cos(th) * s1, np.full(th.shape, -c1)], axis=-1)
+    if design.is_coaxial:
+        th = np.asarray(theta_in, dtype=float).reshape(-1, 3) - ETA
+        return np.stack([np.sin(th) * s1, np.cos(th) * s1, np.full(th.shape, -c1)], axis=-1)
+    th = np.asarray(theta_in, dtype=float).reshape(-1, 3)
+    st, ct = np.sin(th), np.cos(th)
+    se, ce = np.sin(ETA), np.cos(ETA)
+    sg, cg = np.sin(design.gamma), np.cos(design.gamma)
+    return np.stack(  # Eq. 3
+        [
+            -se * sg * c1 + (ce * st - se * cg * ct) * s1,
+            ce * sg * c1 + (se * st + ce * cg * ct) * s1,
+            -cg * c1 + sg * ct * s1,
+        ],
+        axis=-1,
+    )
 
 
 @dataclass(frozen=True)
@@ -87,10 +119,14 @@ class IKResult:
 def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | None = None) -> IKResult:
     """Input angles for given platform orientations (closure v_i . w_i = cos a2).
 
-    With v_i from Eq. 3, v_i . w_i = s1 rho_i cos(theta_i - eta_i - mu_i) - c1 w_iz, where
-    rho_i, mu_i are the polar coordinates of (w_ix, w_iy) measured from +y. The root
-    theta_i = eta_i + mu_i - m_i acos(c) gives b_i = m_i s1 rho_i sqrt(1 - c^2), so the working mode
-    m_i = +1 selects b_i > 0 (docs/conventions.md, 'Legs and working modes').
+    In leg i's frame (the base frame turned by eta_i about z) u = (0, sg, -cg), n = (0, cg, sg) and
+    v = c1 u + s1 (cos(theta_i) n + sin(theta_i) e_x) (Eq. 3), so
+    v . w = c1 (u . w) + s1 rho cos(theta_i - mu), with rho, mu the polar coordinates of (w . e_x, w . n)
+    measured from n. The root theta_i = mu - m_i acos(c), c = (c2 - c1 u . w) / (s1 rho), gives
+    b_i = m_i s1 rho sqrt(1 - c^2), so the working mode m_i = +1 selects b_i > 0 (docs/conventions.md, 'Legs
+    and working modes'). With gamma = 0 (coaxial), u . w = -w_z and (rho, mu) are those of (w_x, w_y) from +y,
+    shifted by eta_i. Where w_i = +-u_i (rho = 0) the leg closes for every theta_i if c1 (u . w) = c2 (a
+    serial singularity, b_i = 0): theta_i = mu is returned there.
 
     Args:
         design: the design.
@@ -100,14 +136,28 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
     mode = np.asarray(design.working_mode if working_mode is None else working_mode, dtype=float)
     w = w_axes(design, Q)
     s1, c1, c2 = np.sin(design.alpha1), np.cos(design.alpha1), np.cos(design.alpha2)
-    rho = np.hypot(w[..., 0], w[..., 1])
-    mu = np.arctan2(w[..., 0], w[..., 1])
+    if design.is_coaxial:
+        rho = np.hypot(w[..., 0], w[..., 1])
+        mu = ETA + np.arctan2(w[..., 0], w[..., 1])
+        u_dot_w = -w[..., 2]
+    else:
+        se, ce = np.sin(ETA), np.cos(ETA)
+        sg, cg = np.sin(design.gamma), np.cos(design.gamma)
+        wx = ce * w[..., 0] + se * w[..., 1]  # w in leg i's frame
+        wy = -se * w[..., 0] + ce * w[..., 1]
+        w_n = cg * wy + sg * w[..., 2]
+        rho = np.hypot(wx, w_n)
+        mu = np.arctan2(wx, w_n)
+        u_dot_w = sg * wy - cg * w[..., 2]
     with np.errstate(divide="ignore", invalid="ignore"):
-        c = (c2 + c1 * w[..., 2]) / (s1 * rho)
+        c = (c2 - c1 * u_dot_w) / (s1 * rho)
+    # w_i along u_i: closed for every theta_i when the leg's two arcs span exactly the angle between them
+    flat = (rho < 1e-12) & (np.abs(c2 - c1 * u_dot_w) <= 1e-12)
+    c = np.where(flat, 1.0, c)
     c = np.where(np.isfinite(c), c, np.inf)
     excess = np.maximum(np.abs(c) - 1.0, 0.0)
     excess = np.where(np.isfinite(excess), excess, 1e6)
-    theta = ETA + mu - mode * np.arccos(np.clip(c, -1.0, 1.0))
+    theta = mu - mode * np.arccos(np.clip(c, -1.0, 1.0))
     theta = (theta + np.pi) % (2.0 * np.pi) - np.pi
     return IKResult(theta, excess, np.all(excess == 0.0, axis=-1), w, v_axes(design, theta))
 
@@ -145,12 +195,15 @@ def require_reachable(ik: IKResult, orientations_rad: ArrayLike) -> None:
 
 
 def guide_azimuths(theta_in: Array) -> Array:
-    """Azimuth of sliding unit i on the guide: pi/2 + eta_i - theta_i (the azimuth of v_i). (n, 3) [rad]."""
+    """Azimuth of sliding unit i on the guide of a coaxial SPM: pi/2 + eta_i - theta_i (the azimuth of v_i).
+
+    (n, 3) -> (n, 3) [rad].
+    """
     return np.pi / 2.0 + ETA - np.asarray(theta_in)
 
 
 def min_unit_gap(theta_in: Array) -> Array:
-    """Smallest angular gap [rad] between neighbouring sliding units on the guide. (n, 3) -> (n,).
+    """Smallest angular gap [rad] between neighbouring sliding units on a coaxial SPM's guide. (n, 3) -> (n,).
 
     The three azimuths split the circle into three arcs; the gap is the shortest arc.
     """
@@ -171,14 +224,19 @@ def assembles_somewhere(design: Design, n_phi: int = 12, n_tilt: int = 19, n_sig
 def closure_miss(design: Design, ik: IKResult) -> Array:
     """Per orientation, the largest angle [rad] by which a leg misses closing (0 where all legs close).
 
-    Leg i closes iff |gamma_i - alpha1| <= alpha2 <= min(gamma_i + alpha1, 2 pi - gamma_i - alpha1), with
-    gamma_i the angle between u_i = -e_z and w_i; the miss is alpha2's distance from that interval. Its zero
-    set is the one of ``ik.excess`` (a point with a positive cosine excess gets at least 1e-12). -> (n,).
+    Leg i closes iff |d_i - alpha1| <= alpha2 <= min(d_i + alpha1, 2 pi - d_i - alpha1), with d_i the
+    angle between u_i and w_i (the spherical triangle u_i, v_i, w_i exists); the miss is alpha2's distance
+    from that interval. Its zero set is the one of ``ik.excess`` (a point with a positive cosine excess gets
+    at least 1e-12). -> (n,).
     """
-    gamma = np.arccos(np.clip(-ik.w[..., 2], -1.0, 1.0))
+    if design.is_coaxial:
+        u_dot_w = -ik.w[..., 2]  # u_i = -e_z
+    else:
+        u_dot_w = np.einsum("li,nli->nl", u_axes(design), ik.w)
+    d = np.arccos(np.clip(u_dot_w, -1.0, 1.0))
     a1, a2 = design.alpha1, design.alpha2
-    lo = np.abs(gamma - a1)
-    hi = np.minimum(gamma + a1, 2.0 * np.pi - gamma - a1)
+    lo = np.abs(d - a1)
+    hi = np.minimum(d + a1, 2.0 * np.pi - d - a1)
     miss = np.maximum(np.maximum(lo - a2, a2 - hi), 0.0)
     miss = np.where(ik.excess > 0.0, np.maximum(miss, 1e-12), 0.0)
     return miss.max(axis=-1)

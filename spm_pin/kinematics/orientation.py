@@ -98,14 +98,20 @@ def rate_map_dot(phi: ArrayLike, tilt: ArrayLike, phi_dot: ArrayLike, tilt_dot: 
     return M
 
 
-def workspace_grid(n_phi: int = 12, n_tilt: int = 10, n_sigma: int = 12, tilt_max: float = np.pi / 4) -> Array:
+def workspace_grid(
+    n_phi: int = 12, n_tilt: int = 10, n_sigma: int = 12, tilt_max: float = np.pi / 4, torsion_max: float = np.pi
+) -> Array:
     """The workspace grid of Eq. 22: n_phi azimuths x n_tilt tilts x n_sigma torsions. -> (n, 3) [rad].
 
-    Azimuth and torsion are spread uniformly over (-pi, pi] (endpoint pi included, -pi excluded);
-    tilts from 0 to ``tilt_max`` inclusive.
+    Azimuth spread uniformly over (-pi, pi] (endpoint pi included, -pi excluded); tilts from 0 to ``tilt_max``
+    inclusive; torsions like the azimuth over the full circle (``torsion_max = pi``, the paper's unlimited
+    roll), or from -torsion_max to +torsion_max inclusive for a smaller range (0 alone when n_sigma = 1).
     """
     phis = np.pi - 2.0 * np.pi * np.arange(n_phi) / n_phi
-    sigmas = np.pi - 2.0 * np.pi * np.arange(n_sigma) / n_sigma
+    if torsion_max >= np.pi:
+        sigmas = np.pi - 2.0 * np.pi * np.arange(n_sigma) / n_sigma
+    else:
+        sigmas = np.linspace(-torsion_max, torsion_max, n_sigma) if n_sigma > 1 else np.zeros(1)
     tilts = np.linspace(0.0, tilt_max, n_tilt) if n_tilt > 1 else np.array([tilt_max])
     P, T, S = np.meshgrid(phis, tilts, sigmas, indexing="ij")
     return np.stack([P.ravel(), T.ravel(), S.ravel()], axis=-1)

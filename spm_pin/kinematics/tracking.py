@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..design import Design
 from ..errors import AssemblyError, SingularityError
 from .forward import newton_closure
-from .ik import U_AXES, v_axes, w_axes, w_star
+from .ik import u_axes, v_axes, w_axes, w_star
 from .jacobians import jacobians, normalized_det_a
 from .orientation import rotation_exp
 
@@ -53,6 +53,7 @@ def track_forward(
     path = np.asarray(theta_path, dtype=float).reshape(-1, 3)
     times = np.arange(len(path), dtype=float) if t is None else np.asarray(t, dtype=float)
     V = v_axes(design, path)
+    U = u_axes(design)
     ws = w_star(design.beta)
     Q, ok = newton_closure(design, V[0], np.asarray(Q0, dtype=float))
     if not ok:
@@ -65,7 +66,7 @@ def track_forward(
     for k in range(1, len(path)):
         w = ws @ Q.T
         A = np.cross(V[k - 1], w)
-        b = np.einsum("li,li->l", np.cross(U_AXES, V[k - 1]), w)
+        b = np.einsum("li,li->l", np.cross(U, V[k - 1]), w)
         dtheta = path[k] - path[k - 1]
         try:
             omega_dt = np.linalg.solve(A, b * dtheta)  # Eq. 6 predictor
@@ -97,7 +98,7 @@ def serial_events(design: Design, theta_path: ArrayLike, Q: ArrayLike, t: ArrayL
     times = np.arange(len(path), dtype=float) if t is None else np.asarray(t, dtype=float)
     V = v_axes(design, path)
     W = w_axes(design, np.asarray(Q))
-    _, b = jacobians(V, W)
+    _, b = jacobians(V, W, u_axes(design))
     events = []
     for leg in range(3):
         s = np.sign(b[:, leg])

@@ -2,30 +2,9 @@
 
 from __future__ import annotations
 
-from .closed_loop import DEFAULT_BAUMGARTE, DEFAULT_PROXIMAL, ClosureResidual, SpmModel, closure_residual
-from .tree import (
-    JOINT_KINDS,
-    LegGeometry,
-    TreeParameters,
-    body_frame,
-    joint_angles,
-    joint_name,
-    stub_inertia,
-    to_pin_inertia,
-)
+from . import closed_loop as _closed_loop
+from . import tree as _tree
+from .closed_loop import *
+from .tree import *
 
-__all__ = [
-    "joint_angles",
-    "JOINT_KINDS",
-    "joint_name",
-    "body_frame",
-    "to_pin_inertia",
-    "LegGeometry",
-    "TreeParameters",
-    "stub_inertia",
-    "DEFAULT_BAUMGARTE",
-    "DEFAULT_PROXIMAL",
-    "ClosureResidual",
-    "closure_residual",
-    "SpmModel",
-]
+__all__ = [*_tree.__all__, *_closed_loop.__all__]

@@ -13,10 +13,10 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..kinematics.ik import ETA, v_axes, w_axes
+from ..kinematics.ik import ETA, u_axes, v_axes, w_axes
 from ..kinematics.orientation import rot_z
 from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
-from .tree import JOINT_KINDS, TreeParameters, joint_angles, joint_name, stub_inertia
+from .tree import JOINT_KINDS, TreeParameters, joint_angles, joint_name, proximal_link, stub_inertia
 
 __all__ = ["DEFAULT_BAUMGARTE", "DEFAULT_PROXIMAL", "ClosureResidual", "closure_residual", "SpmModel"]
 
@@ -139,9 +139,9 @@ class SpmModel:
                 (
                     "theta",
                     p.theta_placement[i],
-                    pin.JointModelRevoluteUnaligned(0.0, 0.0, -1.0),
+                    pin.JointModelRevoluteUnaligned(p.u_leg),
                     p.slider,
-                    f"leg{i + 1}_slider",
+                    f"leg{i + 1}_{proximal_link(design)}",
                 ),
                 (
                     "psi",
@@ -209,7 +209,7 @@ class SpmModel:
             m.jointPlacements[jt] = p.theta_placement[i]
             m.jointPlacements[jp] = pin.SE3.Identity()
             m.jointPlacements[jx] = p.xi_placement
-            for jid, axis in ((jp, p.v0), (jx, p.w_leg)):
+            for jid, axis in ((jt, p.u_leg), (jp, p.v0), (jx, p.w_leg)):
                 old = m.joints[jid]
                 new = pin.JointModelRevoluteUnaligned(axis)
                 new.setIndexes(jid, old.idx_q, old.idx_v)
@@ -292,7 +292,11 @@ class SpmModel:
         """Pinocchio joint velocities (n, nv) [rad/s] from omega (n, 3) and theta_dot (n, 3) (Eq. 13)."""
         v, w = self._legs(np.asarray(Q).reshape(-1, 3, 3), np.asarray(theta_in).reshape(-1, 3))
         rates = leg_rates_given_inputs(
-            v, w, np.asarray(omega, float).reshape(-1, 3), np.asarray(theta_dot, float).reshape(-1, 3)
+            v,
+            w,
+            np.asarray(omega, float).reshape(-1, 3),
+            np.asarray(theta_dot, float).reshape(-1, 3),
+            u_axes(self.design),
         )
         return self._scatter(rates)
 
@@ -309,7 +313,8 @@ class SpmModel:
         Q = np.asarray(Q, float).reshape(-1, 3, 3)
         v, w = self._legs(Q, np.asarray(theta_in).reshape(-1, 3))
         om = np.asarray(omega, float).reshape(-1, 3)
-        rates = leg_rates_given_inputs(v, w, om, np.asarray(theta_dot, float).reshape(-1, 3))
+        u = u_axes(self.design)
+        rates = leg_rates_given_inputs(v, w, om, np.asarray(theta_dot, float).reshape(-1, 3), u)
         acc = leg_accelerations_given_inputs(
             v,
             w,
@@ -317,13 +322,14 @@ class SpmModel:
             np.asarray(omega_dot, float).reshape(-1, 3),
             rates,
             np.asarray(theta_ddot, float).reshape(-1, 3),
+            u,
         )
         return self._scatter(acc)
 
     def admissible_map(self, Q: ArrayLike, theta_in: ArrayLike) -> Array:
         """G (n, nv, 3): all joint rates = G theta_dot on the constraint manifold (null space of J_c)."""
         v, w = self._legs(np.asarray(Q, float).reshape(-1, 3, 3), np.asarray(theta_in, float).reshape(-1, 3))
-        rates, _ = admissible_velocity_map(v, w)
+        rates, _ = admissible_velocity_map(v, w, u_axes(self.design))
         G = np.zeros((v.shape[0], self.model.nv, 3))
         G[:, self.idx_v, :] = rates
         return G

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-from .folder import PARETO_COLUMNS, write_results
-from .formats import csv_text, json_text, toml_text
-from .index import index_html
+from . import folder as _folder
+from . import formats as _formats
+from . import index as _index
+from .folder import *
+from .formats import *
+from .index import *
 
-__all__ = ["toml_text", "csv_text", "json_text", "index_html", "PARETO_COLUMNS", "write_results"]
+__all__ = [*_formats.__all__, *_index.__all__, *_folder.__all__]

@@ -12,15 +12,15 @@ from ..config import design_to_table
 from ..dynamics import eq30_trajectory
 from ..errors import SpmError
 from ..evaluate import trajectory_torques_1thread
-from ..evaluate.settings import CONSTRAINT_NAMES, VARIABLE_NAMES
+from ..evaluate.settings import CONSTRAINT_NAMES
 from ..paper import TABLE5
 from ..render import find_browser
-from ..study import HISTORY_COLUMNS, evaluator_for
+from ..study import evaluator_for, history_columns
 from ..study.front import FAMILIES, family_mask, fig11_by_family, fig11_statistics, select_designs
 from .formats import csv_text, json_text, toml_text
 from .index import index_html
 
-__all__ = ["PARETO_COLUMNS", "write_results"]
+__all__ = ["PARETO_COLUMNS", "pareto_columns", "write_results"]
 
 
 PARETO_COLUMNS: tuple[str, ...] = (
@@ -28,12 +28,17 @@ PARETO_COLUMNS: tuple[str, ...] = (
 )
 
 
+def pareto_columns(n_var: int) -> tuple[str, ...]:
+    """The columns of pareto.csv for 5 variables, or 6 with gamma (``gamma_deg`` after ``R_m``)."""
+    return PARETO_COLUMNS if n_var == 5 else PARETO_COLUMNS[:5] + ("gamma_deg",) + PARETO_COLUMNS[5:]
+
+
 _FAMILY_LABELS = {"alpha1 <= 90": "\u03b11 \u2264 90\u00b0", "alpha1 > 90": "\u03b11 > 90\u00b0"}  # in the pictures
 
 
 def _pareto_indices(history: np.ndarray, X: np.ndarray) -> list[int]:
     """Row of ``history`` (last occurrence) holding each row of X exactly."""
-    hx = history[:, 2:7]
+    hx = history[:, 2 : 2 + X.shape[1]]
     rows = []
     for x in X:
         hits = np.nonzero(np.all(hx == x, axis=1))[0]
@@ -60,7 +65,8 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
     history = state.history
     algorithm = state.algorithm
     opt = algorithm.opt
-    X = np.asarray(opt.get("X"), dtype=float).reshape(-1, 5)
+    names = config.bounds.names
+    X = np.asarray(opt.get("X"), dtype=float).reshape(-1, len(names))
     F = np.asarray(opt.get("F"), dtype=float).reshape(-1, 2)
     feas = np.asarray(opt.get("feas"), dtype=bool).ravel()
     if np.any(feas):
@@ -70,12 +76,13 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
     order = np.lexsort((F[:, 1], F[:, 0]))
     X, F = X[order], F[order]
     rows = history[_pareto_indices(history, X)]
-    c0 = HISTORY_COLUMNS.index("g1")
+    columns = history_columns(names)
+    c0 = columns.index("g1")
     pareto_rows = [[*x, *f, *row[c0 : c0 + 7], bool(row[-1])] for x, f, row in zip(X, F, rows, strict=True)]
-    atomic_write_text(out / "pareto.csv", csv_text(PARETO_COLUMNS, pareto_rows))
+    atomic_write_text(out / "pareto.csv", csv_text(pareto_columns(len(names)), pareto_rows))
     if config.outputs.history:
         hist_rows = [[int(r[0]), int(r[1]), *r[2:-1], bool(r[-1])] for r in history]
-        atomic_write_text(out / "history.csv", csv_text(HISTORY_COLUMNS, hist_rows))
+        atomic_write_text(out / "history.csv", csv_text(columns, hist_rows))
 
     evaluator = evaluator_for(config.evaluation, config.template)
     cs = config.evaluation.constraints
@@ -85,12 +92,15 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         ev = evaluator.evaluate_variables(X[sel.index])
         design = evaluator.design(X[sel.index])
         folder = out / "designs" / sel.id
-        tab = {
+        tab: dict[str, Any] = {
             "design": {
-                **dict(zip(VARIABLE_NAMES, map(float, X[sel.index]), strict=True)),
+                **dict(zip(names, map(float, X[sel.index]), strict=True)),
                 "working_mode": list(design.working_mode),
             }
         }
+        if not design.is_coaxial:
+            tab["design"] = {"architecture": design.architecture, **tab["design"]}
+            tab["design"].setdefault("gamma", design.degrees["gamma"])
         atomic_write_text(folder / "design.toml", toml_text(tab, header=f"{config.name}: {sel.id} ({sel.role})"))
         atomic_write_text(folder / "evaluation.json", ev.to_json() + "\n")
         files = ["design.toml", "evaluation.json"]
@@ -108,7 +118,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
             {
                 "id": sel.id,
                 "role": sel.role,
-                "variables": dict(zip(VARIABLE_NAMES, map(float, X[sel.index]), strict=True)),
+                "variables": dict(zip(names, map(float, X[sel.index]), strict=True)),
                 "objectives": ev.objectives,
                 "feasible": ev.feasible,
                 "files": files,
@@ -117,7 +127,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
 
     paper: dict[str, Any] = {}
     table5: dict[str, dict[str, Any]] = TABLE5  # type: ignore[assignment]
-    for name, ref in table5.items():
+    for name, ref in table5.items() if config.template.is_coaxial else ():  # the paper's designs are coaxial
         ev = evaluator.evaluate_variables(ref["x"])
         paper[name] = {
             "paper": {
@@ -153,7 +163,9 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         plots.scatter_matrix_plot(
             out / "scatter_matrix.png",
             np.column_stack([F, X]),
-            ["m_spm [kg]", "MGCI", "alpha1 [deg]", "alpha2 [deg]", "beta [deg]", "a [m]", "R [m]"],
+            ["m_spm [kg]", "MGCI", "alpha1 [deg]", "alpha2 [deg]", "beta [deg]", "a [m]", "R [m]", "gamma [deg]"][
+                : 2 + len(names)
+            ],
             title=f"{config.name}: Pareto set (Fig. 11)",
             groups=[(_FAMILY_LABELS[label], family_mask(X, label)) for label in FAMILIES]
             if bool(np.any(feas))
@@ -220,7 +232,7 @@ def _torque_figure(path: Any, design: Any, cs: Any, title: str) -> None:
     from .. import plots
 
     curves = {}
-    for which in (1, 2):
+    for which in cs.trajectories:
         try:
             res = trajectory_torques_1thread(design, which, cs.trajectory_samples, cs.external_moment)
         except SpmError:

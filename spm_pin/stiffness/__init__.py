@@ -2,45 +2,11 @@
 
 from __future__ import annotations
 
-from .beam import (
-    SHEAR_FACTOR,
-    TORSION_FACTOR,
-    SectionProperties,
-    arc_compliance,
-    arc_stiffness,
-    link_compliances,
-    link_frames,
-    rotate_compliance,
-    section_properties,
-)
-from .settings import MOMENT_SETS, StiffnessSettings
-from .vjm import (
-    DeflectionResult,
-    cartesian_compliance,
-    cartesian_stiffness,
-    leg_stiffness,
-    solve_spd,
-    strength_constraints,
-    worst_deflections,
-)
+from . import beam as _beam
+from . import settings as _settings
+from . import vjm as _vjm
+from .beam import *
+from .settings import *
+from .vjm import *
 
-__all__ = [
-    "TORSION_FACTOR",
-    "SHEAR_FACTOR",
-    "SectionProperties",
-    "section_properties",
-    "arc_compliance",
-    "arc_stiffness",
-    "rotate_compliance",
-    "link_frames",
-    "link_compliances",
-    "MOMENT_SETS",
-    "StiffnessSettings",
-    "solve_spd",
-    "leg_stiffness",
-    "cartesian_stiffness",
-    "cartesian_compliance",
-    "DeflectionResult",
-    "worst_deflections",
-    "strength_constraints",
-]
+__all__ = [*_beam.__all__, *_settings.__all__, *_vjm.__all__]

@@ -1,7 +1,8 @@
 """Compliance of a curved link (paper Appendix B): a uniform circular-arc beam of square section, by
 Castigliano's theorem over its elements.
 
-Twists [translation; rotation], wrenches [force; moment], about the centre O; docs/model.md, 'Stiffness model'.
+Twists [translation; rotation], wrenches [force; moment], about the centre O (docs/model.md, 'Stiffness
+model').
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..design import Design
 from ..errors import ConfigError
-from ..kinematics.ik import U_AXES
+from ..kinematics.ik import u_axes
 
 __all__ = [
     "TORSION_FACTOR",
@@ -153,13 +154,17 @@ def _unit(x: Array) -> Array:
     return x / np.where(nrm > 0.0, nrm, 1.0)
 
 
-def link_frames(v: Array, w: Array) -> tuple[Array, Array]:
+def link_frames(u: Array, v: Array, w: Array) -> tuple[Array, Array]:
     """Local frames of the proximal (u_i -> v_i) and distal (v_i -> w_i) arcs, as rotation matrices.
 
-    Proximal: x = u_i, z = (u_i x v_i)/|.|, y = z x x; distal: x = v_i, z = (v_i x w_i)/|.|, y = z x x.
+    Proximal: x = u_i, z = (u_i x v_i)/|.|, y = z x x; distal: x = v_i, z = (v_i x w_i)/|.|, y = z x x. Each
+    arc is clamped at R x and loaded at R (cos alpha x + sin alpha y) = R v_i (proximal), R w_i (distal), as
+    :func:`arc_compliance` takes it.
+
+    u: the actuated axes, (3, 3) [leg, xyz] (:func:`spm_pin.kinematics.u_axes`) or (n, 3, 3);
     v, w: (n, 3, 3) [sample, leg, xyz] -> two (n, 3, 3, 3) arrays [sample, leg, xyz, local axis].
     """
-    u = np.broadcast_to(U_AXES, v.shape)
+    u = np.broadcast_to(np.asarray(u, dtype=float), v.shape)
 
     def frame(x: Array, y_dir: Array) -> Array:
         z = _unit(np.cross(x, y_dir))
@@ -171,10 +176,12 @@ def link_frames(v: Array, w: Array) -> tuple[Array, Array]:
 def link_compliances(design: Design, v: Array, w: Array) -> tuple[Array, Array]:
     """Proximal and distal link compliances at O in the base frame, (n, 3, 6, 6) each.
 
-    Returns M_tt^-1 (n, 3, 3, 3), g = M_tt^-1 m (n, 3, 3), 1/s (n, 3), a_hat (n, 3, 3).
+    C_L1 is the proximal arc from R u_i (clamped, on the actuator) to R v_i, with the design's actuated axes
+    u_i (:func:`spm_pin.kinematics.u_axes`: -z for the coaxial SPM, Eq. 2 for the general one); C_L2 the
+    distal arc from R v_i to R w_i. v, w: (n, 3, 3) axes from the inverse kinematics.
     """
     E, G = design.material.E, design.material.G
     C1 = arc_compliance(design.R, design.alpha1, design.a, E, G)
     C2 = arc_compliance(design.R, design.alpha2, design.a, E, G)
-    F1, F2 = link_frames(v, w)
+    F1, F2 = link_frames(u_axes(design), v, w)
     return rotate_compliance(C1, F1), rotate_compliance(C2, F2)

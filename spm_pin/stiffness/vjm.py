@@ -1,5 +1,6 @@
 """Cartesian stiffness of the SPM by the virtual-joint method (paper Sec. 4.3.3, Eqs. B.1-B.5) and the
-worst deflections under the moment box (Eqs. 27-28).
+worst deflections under the moment box (Eqs. 27-28), for both architectures: the actuated axes are the
+design's u_i (:func:`spm_pin.kinematics.u_axes`; docs/model.md, 'Legs of the general SPM').
 
 Twists [translation; rotation] and wrenches [force; moment] in the base frame, about O; K (n, 6, 6).
 """
@@ -14,13 +15,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
 from ..errors import ConfigError
-from ..kinematics.ik import U_AXES, inverse_kinematics, require_reachable
+from ..kinematics.ik import inverse_kinematics, require_reachable, u_axes
 from ..kinematics.orientation import orientation_matrix
-from .beam import arc_compliance, link_frames
+from .beam import arc_compliance, link_compliances, link_frames
 from .settings import StiffnessSettings
 
 __all__ = [
     "solve_spd",
+    "leg_compliance",
     "leg_stiffness",
     "cartesian_stiffness",
     "cartesian_compliance",
@@ -51,19 +53,39 @@ def _inv3_sym(A: Array) -> Array:
     return adj / det[..., None, None]
 
 
+def leg_compliance(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
+    """Series compliance of each leg at O, base frame, [translation; rotation], before the passive joints.
+
+    C_leg = s_A s_A^T / K_act + C_L1 + C_L2, s_A = [0; u_i] (u_i of :func:`spm_pin.kinematics.u_axes`), the
+    proximal arc C_L1 from R u_i to R v_i and the distal arc C_L2 from R v_i to R w_i
+    (:func:`spm_pin.stiffness.link_compliances`). The same for both architectures: in the coaxial SPM the
+    proximal arc is the curved link carried by the sliding unit, in the general SPM the link driven by the
+    motor fixed to the base. v, w: (n, 3, 3) axes from the inverse kinematics -> (n, 3, 6, 6).
+    """
+    C1, C2 = link_compliances(design, v, w)
+    C = C1 + C2
+    if math.isfinite(settings.actuator_stiffness):
+        u = np.broadcast_to(u_axes(design), v.shape)
+        C[..., 3:, 3:] += u[..., :, None] * u[..., None, :] / settings.actuator_stiffness
+    return C
+
+
 def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> tuple[Array, Array, Array, Array]:
     """Reduced leg compliance M = N^T C_leg N of :func:`leg_stiffness`, inverted blockwise.
 
     Only the 4 x 4 M = N^T C_leg N = [[M_tt, m_ta], [m_ta^T, m_aa]] is formed. With the local
     frames of :func:`link_frames`, R_2^T a_hat = e_z for the distal link, so its share is
-    [R_2 C_tt R_2^T, R_2 C_tr e_z, (C_rr)_zz]. M is inverted by its Schur complement s = m_aa - m^T M_tt^-1 m.
+    [R_2 C_tt R_2^T, R_2 C_tr e_z, (C_rr)_zz]; the proximal share takes a_hat in the proximal frame,
+    a_1 = R_1^T a_hat. The actuator adds (a_hat . u_i)^2 / K_act to m_aa. M is inverted by its Schur
+    complement s = m_aa - m^T M_tt^-1 m.
 
     Returns M_tt^-1 (n, 3, 3, 3), g = M_tt^-1 m (n, 3, 3), 1/s (n, 3), a_hat (n, 3, 3).
     """
     E, G = design.material.E, design.material.G
     C1 = arc_compliance(design.R, design.alpha1, design.a, E, G)
     C2 = arc_compliance(design.R, design.alpha2, design.a, E, G)
-    F1, F2 = link_frames(v, w)  # (n, 3, 3, 3)
+    u = u_axes(design)  # (3, 3) [leg, xyz]; exactly -z for the coaxial SPM
+    F1, F2 = link_frames(u, v, w)  # (n, 3, 3, 3)
     a_hat = F2[..., 2]  # (v x w)/|v x w|, (n, 3, 3)
     a1 = np.einsum("nlji,nlj->nli", F1, a_hat)  # a_hat in the proximal frame
     F1T, F2T = np.swapaxes(F1, -1, -2), np.swapaxes(F2, -1, -2)
@@ -71,7 +93,8 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
     mta = np.einsum("nlij,jk,nlk->nli", F1, C1[:3, 3:], a1) + np.einsum("nlij,j->nli", F2, C2[:3, 5])
     maa = np.einsum("nli,ij,nlj->nl", a1, C1[3:, 3:], a1) + C2[5, 5]
     if math.isfinite(settings.actuator_stiffness):
-        maa = maa + (a_hat @ U_AXES[0]) ** 2 / settings.actuator_stiffness  # actuator spring about u_i
+        a_u = np.einsum("nli,li->nl", a_hat, u)  # a_hat . u_i, leg by leg
+        maa = maa + a_u**2 / settings.actuator_stiffness  # actuator spring about u_i
     Ainv = _inv3_sym(Mtt)
     g = np.einsum("nlij,nlj->nli", Ainv, mta)  # M_tt^-1 m
     s_inv = 1.0 / (maa - np.einsum("nli,nli->nl", mta, g))  # Schur complement^-1, (n, 3)
@@ -81,8 +104,8 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
 def leg_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
     """Cartesian stiffness of each leg at O, base frame, [translation; rotation]. (n, 3, 6, 6).
 
-    C_leg = s_A s_A^T / K_act + C_L1 + C_L2 (springs in series, all about O: the sum of
-    J_theta K_theta^-1 J_theta^T of Eq. B.2 over the 13 virtual springs of Eqs. B.3a-B.5), then
+    C_leg = s_A s_A^T / K_act + C_L1 + C_L2 (:func:`leg_compliance`; springs in series, all about O: the sum
+    of J_theta K_theta^-1 J_theta^T of Eq. B.2 over the 13 virtual springs of Eqs. B.3a-B.5), then
     K_leg = top-left block of [[C_leg, J_q], [J_q^T, 0]]^-1 (Eq. B.2) = N (N^T C_leg N)^-1 N^T,
     N = [[I_3, 0], [0, a_i/|a_i|]] (the wrenches doing no work on J_q = [[0, 0], [v_i, w_i]], Eq. B.3b).
     With M = N^T C_leg N = [[M_tt, m], [m^T, m_aa]], s = m_aa - m^T M_tt^-1 m, g = M_tt^-1 m:

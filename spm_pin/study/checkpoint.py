@@ -16,12 +16,24 @@ from ..evaluate import CONSTRAINT_NAMES, VARIABLE_NAMES
 from .problem import SpmProblem
 from .search import make_search
 
-__all__ = ["HISTORY_COLUMNS", "CHECKPOINT_NAME", "StudyState", "new_state", "write_checkpoint", "load_checkpoint"]
+__all__ = [
+    "HISTORY_COLUMNS",
+    "history_columns",
+    "CHECKPOINT_NAME",
+    "StudyState",
+    "new_state",
+    "write_checkpoint",
+    "load_checkpoint",
+]
 
-#: columns of the history array (and of history.csv)
-HISTORY_COLUMNS: tuple[str, ...] = (
-    ("generation", "index") + VARIABLE_NAMES + ("mass", "mgci") + CONSTRAINT_NAMES + ("feasible",)
-)
+
+def history_columns(names: tuple[str, ...] = VARIABLE_NAMES) -> tuple[str, ...]:
+    """The columns of the history array (and of history.csv) of a study whose variables are ``names``."""
+    return ("generation", "index") + names + ("mass", "mgci") + CONSTRAINT_NAMES + ("feasible",)
+
+
+#: the history's columns for the five variables of Eq. 19
+HISTORY_COLUMNS: tuple[str, ...] = history_columns()
 
 
 CHECKPOINT_NAME = "checkpoint.pkl"
@@ -63,7 +75,8 @@ def new_state(config: StudyConfig) -> StudyState:
     problem = SpmProblem(config.bounds, len(config.evaluation.constraints.active))
     algorithm = make_search(config.algorithm)
     algorithm.setup(problem, seed=config.seed, termination=("n_gen", config.algorithm.generations), verbose=False)
-    return StudyState(config_raw=dict(config.raw), algorithm=algorithm)
+    width = len(history_columns(config.bounds.names))
+    return StudyState(config_raw=dict(config.raw), algorithm=algorithm, history=np.zeros((0, width)))
 
 
 def write_checkpoint(out: Path, state: StudyState) -> None:

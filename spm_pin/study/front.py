@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ..evaluate.settings import VARIABLE_NAMES
+from ..evaluate.settings import variable_names
 from .search import FAMILY_SPLIT_DEG
 
 __all__ = [
@@ -22,6 +22,12 @@ __all__ = [
     "family_mask",
     "fig11_by_family",
 ]
+
+
+def _rows(X: np.ndarray) -> np.ndarray:
+    """X as (n, n_var) rows; a 1-D X of 5 or 6 values is one design."""
+    X = np.asarray(X, dtype=float)
+    return X.reshape(-1, X.shape[-1]) if X.ndim >= 1 and X.size else X.reshape(0, 5)
 
 
 def non_dominated(F: np.ndarray) -> np.ndarray:
@@ -79,14 +85,15 @@ def select_designs(F: np.ndarray) -> list[SelectedDesign]:
 
 
 def fig11_statistics(X: np.ndarray, F: np.ndarray) -> dict[str, Any]:
-    """The paper's Fig. 11 findings on a Pareto set: X (n, 5) deg/m, F (n, 2) = (mass, MGCI).
+    """The paper's Fig. 11 findings on a Pareto set: X (n, 5) deg/m (or (n, 6) with gamma), F (n, 2) =
+    (mass, MGCI).
 
     Returns the correlation matrix of (mass, MGCI, alpha1, alpha2, beta, a, R), the correlations the paper
     comments on with the paper's sign, and the range of beta.
     """
-    X = np.asarray(X, dtype=float).reshape(-1, 5)
+    X = _rows(X)
     F = np.asarray(F, dtype=float).reshape(-1, 2)
-    names = ["mass", "mgci", *VARIABLE_NAMES]
+    names = ["mass", "mgci", *variable_names(X.shape[1])]
     data = np.column_stack([F, X])
     out: dict[str, Any] = {"n_designs": int(X.shape[0]), "names": names}
     if X.shape[0] == 0:
@@ -130,7 +137,7 @@ def family_mask(X: np.ndarray, family: str) -> np.ndarray:
     A design at alpha1 = 90 deg, where the families meet, counts as the first whichever search proposed it;
     a NaN alpha1 is in neither.
     """
-    alpha1 = np.asarray(X, dtype=float).reshape(-1, 5)[:, 0]
+    alpha1 = _rows(X)[:, 0]
     if family not in FAMILIES:
         raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")
     return alpha1 <= FAMILY_SPLIT_DEG if family == FAMILIES[0] else alpha1 > FAMILY_SPLIT_DEG
@@ -139,7 +146,7 @@ def family_mask(X: np.ndarray, family: str) -> np.ndarray:
 def fig11_by_family(X: np.ndarray, F: np.ndarray) -> dict[str, dict[str, Any]]:
     """:func:`fig11_statistics` of each family of the Pareto set apart (the paper's front is all of the first;
     over a front of both, alpha1's correlations mix two opposite trends)."""
-    X = np.asarray(X, dtype=float).reshape(-1, 5)
+    X = _rows(X)
     F = np.asarray(F, dtype=float).reshape(-1, 2)
     masks = {label: family_mask(X, label) for label in FAMILIES}
     return {label: fig11_statistics(X[m], F[m]) for label, m in masks.items()}

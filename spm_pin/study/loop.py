@@ -15,6 +15,7 @@ from pymoo.problems.static import StaticProblem
 from ..config.study import StudyConfig
 from ..errors import SpmError
 from ..evaluate.result import Evaluation
+from ..evaluate.settings import VARIABLE_NAMES
 from .backends import Backend
 from .checkpoint import HISTORY_COLUMNS, StudyState, write_checkpoint
 
@@ -55,7 +56,7 @@ def front_objectives(algorithm: Any) -> np.ndarray:
 
 def _history_rows(generation: int, X: np.ndarray, evals: list[Evaluation]) -> np.ndarray:
     """History rows: the variables exactly as the optimizer proposed them (deg, m), then the results."""
-    rows = np.empty((len(evals), len(HISTORY_COLUMNS)))
+    rows = np.empty((len(evals), len(HISTORY_COLUMNS) + X.shape[1] - len(VARIABLE_NAMES)))
     for i, (x, e) in enumerate(zip(X, evals, strict=True)):
         g = [np.nan if v is None else v for v in e.constraints]
         rows[i] = [generation, i, *x, e.mass, e.mgci, *g, float(e.feasible)]

@@ -89,7 +89,7 @@ class FamilySplitSearch:
         seeds = np.random.SeedSequence(seed).generate_state(len(parts))
         self.islands = []
         for (lo, hi, size), sub_seed in zip(parts, seeds, strict=True):
-            bounds = Bounds(tuple(map(float, np.r_[lo, xl[1:]])), tuple(map(float, np.r_[hi, xu[1:]])))
+            bounds = Bounds(tuple(map(float, np.r_[lo, xl[1:]])), tuple(map(float, np.r_[hi, xu[1:]])), problem.names)
             island = make_algorithm(replace(self.settings, population=size))
             island.setup(
                 SpmProblem(bounds, problem.n_ieq_constr),

@@ -1,4 +1,5 @@
-"""Motions to show: the scenarios (Eq. 30 trajectories, the validation motion) as frames and animations."""
+"""Motions to show: the scenarios (Eq. 30 trajectories, the validation motion, user-defined motions) as frames
+and animations."""
 
 from __future__ import annotations
 
@@ -12,7 +13,14 @@ from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..dynamics import SimulationSettings, eq30_trajectory, validation_motion
+from ..dynamics import (
+    PointToPointMotion,
+    SampledMotion,
+    SimulationSettings,
+    eq30_trajectory,
+    user_trajectory,
+    validation_motion,
+)
 from ..errors import SpmError
 from ..kinematics import inverse_kinematics
 from .scene import AXES, SpmScene, VisualModel
@@ -150,9 +158,12 @@ def scenario_motion(
     which: str,
     fps: float = 30.0,
     slowdown: float | None = None,
+    motion: SampledMotion | PointToPointMotion | None = None,
 ) -> tuple[Any, float]:
     """The trajectory of a named motion and its default slowdown.
 
+    ``motion`` given (a user-defined motion: a motion file's samples or the config's [simulation.motion]): its
+    trajectory (``user_trajectory``), in real time by default, whatever ``which`` (its label);
     ``"1"``, ``"2"``: Eq. 30 over one period (2 pi s), sampled at the frame times (real time by default);
     ``"validation"``: the motion of ``simulation`` (the config's [simulation] section: paper Sec. 5.1,
     constant input speeds), shown in slow motion lasting at least 4 s by default.
@@ -160,6 +171,8 @@ def scenario_motion(
     Returns:
         (trajectory with t, Q, theta_in; slowdown).
     """
+    if motion is not None:
+        return user_trajectory(design, motion), 1.0 if slowdown is None else float(slowdown)
     if which in ("1", "2"):
         s = 1.0 if slowdown is None else float(slowdown)
         rate = fps * s
@@ -171,7 +184,7 @@ def scenario_motion(
         settings = simulation
         s = max(1.0, math.ceil(4.0 / settings.duration)) if slowdown is None else float(slowdown)
         return validation_motion(design, settings).trajectory, s
-    raise SpmError(f"unknown trajectory {which!r}: choose one of {', '.join(SCENARIOS)}")
+    raise SpmError(f"unknown trajectory {which!r}: choose one of {', '.join(SCENARIOS)}, or give a motion")
 
 
 def joint_node_transforms(scene: SpmScene, q: ArrayLike) -> dict[str, Array]:

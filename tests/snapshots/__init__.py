@@ -1,11 +1,12 @@
 """Regression snapshots: values of spm_pin's OWN output, recorded once and compared later.
 
-These are not independent checks: a snapshot only says that a figure has not moved since it was recorded (the
-figures the README and the docs quote). The independent checks of the same quantities are in the tests that load
-the snapshots (e.g. tests/test_stiffness.py compares the deflections with a second stiffness model first).
+These are not independent checks: a snapshot only says that a figure has not moved since it was
+recorded (the figures the README and the docs quote). The independent checks of the same quantities are
+in the tests that load the snapshots (e.g. tests/test_stiffness.py compares the deflections with a
+second stiffness model first).
 
-The values live in ``regression.json`` next to this file; regenerate them (after a deliberate change of the model)
-with
+The values live in ``regression.json`` next to this file; regenerate them (after a deliberate change of the
+model) with
 
     .venv/bin/python tests/snapshots/regenerate.py
 
