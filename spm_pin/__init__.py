@@ -1,4 +1,4 @@
-"""spm_pin: dynamic modelling and multiobjective design of coaxial spherical parallel manipulators.
+"""spm_pin: dynamic modelling and multiobjective design of spherical parallel manipulators (coaxial, general).
 
 Implements Wu, Caro, Bai, Kepler, "Dynamic modeling and design optimization of a 3-DOF spherical
 parallel manipulator", Robotics and Autonomous Systems 62 (2014), with Pinocchio.

@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every command's subparser."""
     parser = argparse.ArgumentParser(
         prog="spm-pin",
-        description="Design of coaxial spherical parallel manipulators (Wu, Caro, Bai, Kepler 2014).",
+        description="Design of spherical parallel manipulators, coaxial or general (Wu, Caro, Bai, Kepler 2014).",
     )
     parser.add_argument("--version", action="version", version=f"spm_pin {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log diagnostics to stderr")

@@ -31,19 +31,22 @@ G_VEC = np.array([0.0, 0.0, -9.81])
 
 
 # ------------------------------------------------------------------------------------------ kinematics
-def leg_joint_rates(v: Array, w: Array, omega: Array) -> Array:
+def leg_joint_rates(v: Array, w: Array, omega: Array, u: Array = U_AXES) -> Array:
     """Joint rates [theta_dot_i, psi_dot_i, xi_dot_i] of each leg for a platform angular velocity.
 
     Solves omega = theta_dot u + psi_dot v + xi_dot w (Eq. 13) per leg as a 3 x 3 linear system (spm_pin uses
     the cross-product formulas of :func:`spm_pin.kinematics.leg_rates_given_inputs`); psi_dot equals Eq. 14.
-    v, w: (n, 3, 3); omega: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
+    v, w: (n, 3, 3); omega: (n, 3) [rad/s]; u: (3, 3) the actuated axes (Eq. 2; default the coaxial -e_z) ->
+    (n, 3 legs, 3 joints) [rad/s].
     """
-    M = np.stack([np.broadcast_to(U_AXES, v.shape), v, w], axis=-1)  # (n, leg, xyz, joint)
+    M = np.stack([np.broadcast_to(u, v.shape), v, w], axis=-1)  # (n, leg, xyz, joint)
     rhs = np.broadcast_to(omega[:, None, :], v.shape)
     return np.linalg.solve(M, rhs[..., None])[..., 0]
 
 
-def leg_joint_accelerations(v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array) -> Array:
+def leg_joint_accelerations(
+    v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array, u: Array = U_AXES
+) -> Array:
     """Joint accelerations of each leg, from differentiating Eq. 13.
 
     With u fixed, v_dot = theta_dot u x v and w_dot = omega x w, so
@@ -51,7 +54,7 @@ def leg_joint_accelerations(v: Array, w: Array, omega: Array, omega_dot: Array, 
     v, w: (n, 3, 3); omega, omega_dot: (n, 3); rates: (n, 3, 3) from :func:`leg_joint_rates`.
     Returns (n, 3 legs, 3 joints) [rad/s^2].
     """
-    u = np.broadcast_to(U_AXES, v.shape)
+    u = np.broadcast_to(u, v.shape)
     M = np.stack([u, v, w], axis=-1)
     bias = rates[..., 1:2] * rates[..., 0:1] * np.cross(u, v) + rates[..., 2:3] * np.cross(omega[:, None, :], w)
     rhs = omega_dot[:, None, :] - bias
@@ -297,13 +300,16 @@ def vjm_compliance(design: Design, orientations: Array, k_act: float = K_ACT) ->
     return np.linalg.inv(stiffness)
 
 
-def worst_deflections_brute_force(C: Array, moment_set: str, moment_max: float = MOMENT_MAX) -> Array:
-    """|Delta x| = |C [0; m]| (Eq. 27), maximum over the moments (every corner of the box |m_k| <= moment_max
-    for "box", +-moment_max about one axis at a time for "axes") -> (n, 6) per component."""
+def worst_deflections_brute_force(C: Array, moment_set: str, moment_max: float | Array = MOMENT_MAX) -> Array:
+    """|Delta x| = |C [0; m]| (Eq. 27), maximum over the moments -> (n, 6) per component.
+
+    "box": every corner of the box |m_k| <= moment_max_k; "axes": +-moment_max_k about one axis at a time;
+    moment_max a number or 3 values [N m]."""
+    box = np.broadcast_to(np.asarray(moment_max, dtype=float), (3,))
     if moment_set == "box":
-        moments = moment_max * np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+        moments = box * np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     else:
-        moments = moment_max * np.vstack([np.eye(3), -np.eye(3)])
+        moments = np.vstack([np.diag(box), -np.diag(box)])
     return np.abs(np.einsum("nij,kj->nki", C[:, :, 3:], moments)).max(axis=1)
 
 

@@ -179,7 +179,7 @@ def test_external_moment_vs_rnea_fext() -> None:
         fext[spm.platform_joint] = pin.Force(np.zeros(3), tr.Q[k].T @ m)
         tau_f = pin.rnea(spm.model, spm.data, q[k], zero, zero, fext) - pin.rnea(spm.model, spm.data, q[k], zero, zero)
         np.testing.assert_allclose(G[k].T @ tau_f, res.tau_external[k], atol=1e-12)
-        J = K.kinematic_jacobian(K.v_axes(d, tr.theta_in[k : k + 1]), K.w_axes(d, tr.Q[k : k + 1]))[0]
+        J = K.kinematic_jacobian(K.v_axes(d, tr.theta_in[k : k + 1]), K.w_axes(d, tr.Q[k : k + 1]), K.U_AXES)[0]
         np.testing.assert_allclose(res.tau_external[k], -np.linalg.solve(J.T, m), atol=1e-12)
 
 

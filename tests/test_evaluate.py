@@ -27,11 +27,13 @@ from spm_pin.evaluate import (
 )
 from spm_pin.kinematics import (
     ETA,
+    U_AXES,
     closure_miss,
     inverse_condition,
     inverse_kinematics,
     kinematic_jacobian,
     orientation_matrix,
+    u_axes,
     workspace_grid,
 )
 from spm_pin.paper import TABLE5
@@ -48,7 +50,7 @@ def _plain_kinematics(design: Design, grid: np.ndarray) -> tuple[np.ndarray, np.
     ic, gap, ok = [], [], []
     for phi, tilt, sigma in grid:
         ik = inverse_kinematics(design, orientation_matrix(phi, tilt, sigma))
-        J = kinematic_jacobian(ik.v, ik.w)[0]
+        J = kinematic_jacobian(ik.v, ik.w, u_axes(design))[0]
         ic.append(1.0 / np.linalg.cond(J, 2))
         az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in[0], 2 * np.pi))
         gaps = [az[1] - az[0], az[2] - az[1], az[0] + 2 * np.pi - az[2]]
@@ -145,7 +147,7 @@ def test_symmetry_reduction_gives_the_full_grid_values(grid: tuple[int, int, int
     reduced = ev.kinematic_point_values(design)
     pts = ws.grid()
     ik = inverse_kinematics(design, orientation_matrix(pts[:, 0], pts[:, 1], pts[:, 2]))
-    full_ic = inverse_condition(kinematic_jacobian(ik.v, ik.w))
+    full_ic = inverse_condition(kinematic_jacobian(ik.v, ik.w, U_AXES))
     np.testing.assert_allclose(reduced["inverse_condition"], full_ic, rtol=0, atol=1e-12)
     az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in, 2 * np.pi), axis=1)
     full_gap = np.min(np.diff(np.concatenate([az, az[:, :1] + 2 * np.pi], axis=1), axis=1), axis=1)

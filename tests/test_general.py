@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+import references
 from references import eq1_orientation as eq1
 from references import eq2_u, eq3_v, eq5_w_star
 
@@ -118,7 +119,7 @@ def test_velocity_equation_against_finite_differences() -> None:
     A, b = K.jacobians(ik.v, ik.w, K.u_axes(design))
     np.testing.assert_allclose(A[0] @ omega, b[0] * theta_dot, atol=1e-7)
     # and the coaxial u = -z would not satisfy it: the test distinguishes the axes
-    _, b_coax = K.jacobians(ik.v, ik.w)
+    _, b_coax = K.jacobians(ik.v, ik.w, K.U_AXES)
     assert np.max(np.abs(A[0] @ omega - b_coax[0] * theta_dot)) > 1e-3
 
 
@@ -128,7 +129,7 @@ def test_the_limit_gamma_to_zero_is_the_coaxial_kinematics() -> None:
     g = K.workspace_grid(6, 5, 6, math.radians(45.0))
     Q = K.orientation_matrix(*g.T)
     ik_c = K.inverse_kinematics(coax, Q)
-    ic_c = K.inverse_condition(K.kinematic_jacobian(ik_c.v, ik_c.w))
+    ic_c = K.inverse_condition(K.kinematic_jacobian(ik_c.v, ik_c.w, K.U_AXES))
     for gamma_deg, tol in ((1e-3, 1e-4), (1e-6, 1e-7)):
         gen = Design.from_degrees(*x, gamma=gamma_deg)
         ik_g = K.inverse_kinematics(gen, Q)
@@ -199,3 +200,43 @@ def test_explicit_mass_inputs() -> None:
         BodyMass(1.0, (1e-3, 1e-3))
     with pytest.raises(ConfigError, match="mass.com"):
         BodyMass(1.0, None, (0.0, 0.0))  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("gamma", [None, 40.0])
+def test_a_leg_stretched_flat_closes_for_every_input_angle(gamma: float | None) -> None:
+    """alpha1 + alpha2 = 180 deg and w_1 = -u_1: leg 1 spans exactly the angle between u_1 and w_1, so every
+    theta_1 closes it (v_1 . w_1 = -v_1 . u_1 = -cos(alpha1) = cos(alpha2)); the IK reports the leg closed,
+    with b_1 = 0 (a serial singularity), for both architectures."""
+    design = Design.from_degrees(120.0, 60.0, 60.0, 0.01, 0.2, gamma=gamma)
+    u1 = K.u_axes(design)[0]
+    w1_star = K.w_star(design.beta)[0]
+    # the rotation taking w_1* to -u_1 (about their common normal)
+    k = np.cross(w1_star, -u1)
+    ang = math.atan2(np.linalg.norm(k), float(w1_star @ -u1))
+    Q = K.rotation_exp(k / np.linalg.norm(k) * ang)
+    np.testing.assert_allclose(Q @ w1_star, -u1, atol=1e-12)
+    ik = K.inverse_kinematics(design, Q[None])
+    assert ik.excess[0, 0] == 0.0
+    for th in np.linspace(-math.pi, math.pi, 7):  # any theta_1 closes leg 1
+        v1 = K.v_axes(design, np.array([[th, 0.0, 0.0]]))[0, 0]
+        assert v1 @ (Q @ w1_star) == pytest.approx(math.cos(design.alpha2), abs=1e-12)
+    _, b = K.jacobians(ik.v, ik.w, K.u_axes(design))
+    assert abs(b[0, 0]) < 1e-9
+
+
+def test_leg_rates_of_a_general_design_against_the_3x3_solve() -> None:
+    """The cross-product leg rates (spm_pin) equal the 3 x 3 solve of Eq. 13 with the general u_i, and the
+    accelerations the solve of the differentiated Eq. 13."""
+    design = general()
+    Q = K.orientation_matrix(*np.radians([40.0, 25.0, -30.0]))
+    ik = K.inverse_kinematics(design, Q)
+    u = references.u_of(design)
+    omega, omega_dot = np.array([[0.3, -0.7, 0.5]]), np.array([[1.1, 0.2, -0.4]])
+    ref = references.leg_joint_rates(ik.v, ik.w, omega, u)
+    got = K.leg_rates_given_inputs(ik.v, ik.w, omega, ref[..., 0], K.u_axes(design))
+    np.testing.assert_allclose(got, ref, atol=1e-12)
+    th_dot, th_ddot = K.input_rates(ik.v, ik.w, omega, omega_dot, K.u_axes(design))
+    np.testing.assert_allclose(th_dot, ref[..., 0], atol=1e-12)
+    acc_ref = references.leg_joint_accelerations(ik.v, ik.w, omega, omega_dot, ref, u)
+    acc = K.leg_accelerations_given_inputs(ik.v, ik.w, omega, omega_dot, got, th_ddot, K.u_axes(design))
+    np.testing.assert_allclose(acc, acc_ref, atol=1e-10)

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import references
 
 from spm_pin import cli
 from spm_pin import kinematics as K
-from spm_pin.config import StudyConfig, design_from_config, evaluation_settings, load_toml
+from spm_pin.config import StudyConfig, design_from_config, design_from_table, evaluation_settings, load_toml
 from spm_pin.design import Design
 from spm_pin.errors import ConfigError
 from spm_pin.evaluate import ConstraintSettings, EvaluationSettings, Evaluator, WorkspaceSettings
@@ -236,3 +237,67 @@ def test_recording_of_a_general_design(tmp_path: Path, capsys: pytest.CaptureFix
     report = capsys.readouterr().out
     residual = float(report.split("closure residual ")[1].split(")")[0])
     assert residual < 1e-9  # the animation's configurations close the loops of the general tree
+
+
+def test_a_gamma_study_resumes_bit_for_bit_and_plots_its_front(tmp_path: Path) -> None:
+    """Interrupted after 2 generations and resumed, a study that searches gamma ends with the files of an
+    uninterrupted run; its pictures are drawn from the right history columns (mass, MGCI)."""
+    text = TINY_GENERAL.replace("generations = 3", "generations = 4").replace("plots = false", "plots = true")
+    cfg = tmp_path / "g.toml"
+    cfg.write_text(text)
+    full, part = tmp_path / "full", tmp_path / "part"
+    assert cli.main(["study", "run", str(cfg), "--out", str(full), "--quiet"]) == 0
+    assert cli.main(["study", "run", str(cfg), "--out", str(part), "--quiet", "--stop-after", "2"]) == 130
+    assert cli.main(["study", "resume", str(part), "--quiet"]) == 0
+    for name in ("pareto.csv", "history.csv"):
+        assert (part / name).read_bytes() == (full / name).read_bytes(), name
+    assert (full / "pareto.png").stat().st_size > 10_000
+    from spm_pin.report.folder import pareto_columns
+    from spm_pin.study import history_columns
+
+    cols = history_columns(("alpha1", "alpha2", "beta", "a", "R", "gamma"))
+    assert cols[cols.index("mass") : cols.index("mgci") + 1] == ("mass", "mgci")
+    assert pareto_columns(6)[5:8] == ("gamma_deg", "mass_kg", "mgci")
+
+
+def test_a_general_study_with_gamma_fixed(tmp_path: Path) -> None:
+    cfg = tomllib.loads(TINY_GENERAL)
+    del cfg["study"]["bounds"]["gamma"]
+    cfg["design"]["gamma"] = 52.0
+    config = StudyConfig.from_config(cfg)
+    assert config.bounds.names == ("alpha1", "alpha2", "beta", "a", "R")
+    assert math.degrees(config.template.gamma) == pytest.approx(52.0)
+    ev = Evaluator(config.evaluation, config.template).evaluate_variables((90.0, 90.0, 50.0, 0.016, 0.2))
+    assert ev.variables[5] == pytest.approx(52.0) and ev.constraint_values["g2"] is None
+
+
+def test_evaluate_paper_refuses_a_general_design(capsys: pytest.CaptureFixture[str]) -> None:
+    """Table 5's designs are coaxial: a general design with ID-I's five variables is none of them."""
+    flags = ["--alpha1", "47.2", "--alpha2", "91.7", "--beta", "88.4", "--a", "0.012", "--R", "0.1659"]
+    assert cli.main(["evaluate", *flags, "--paper"]) == 0
+    assert "paper ID-I" in capsys.readouterr().out
+    assert cli.main(["evaluate", *flags, "--gamma", "30", "--paper"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "none of the paper's Table 5 designs" in err and len(err.splitlines()) == 1
+
+
+def test_mass_sliding_unit_is_refused_for_a_general_design() -> None:
+    base = {"alpha1": 60.0, "alpha2": 80.0, "beta": 60.0, "a": 0.01, "R": 0.2, "architecture": "general"}
+    with pytest.raises(ConfigError, match=r"^mass.sliding_unit: applies to a coaxial SPM only"):
+        design_from_table({**base, "gamma": 30.0}, {"sliding_unit": {"mass": 2.1}})
+
+
+def test_closure_miss_of_a_general_design_is_the_angle_to_the_reachable_band() -> None:
+    """g3's miss angle uses the general u_i: a leg closes iff |d - alpha1| <= alpha2 <= min(d + alpha1,
+    2 pi - d - alpha1), d = angle(u_i, w_i) computed here from Eq. 2; the miss is alpha2's distance to it."""
+    design = Design.from_degrees(60.0, 40.0, 60.0, 0.01, 0.2, gamma=40.0)
+    g = K.workspace_grid(6, 4, 6, math.radians(45.0))
+    ik = K.inverse_kinematics(design, K.orientation_matrix(*g.T))
+    assert not ik.reachable.all()
+    u = np.array([references.eq2_u(eta, design.gamma) for eta in K.ETA])
+    d = np.arccos(np.clip(np.einsum("li,nli->nl", u, ik.w), -1.0, 1.0))
+    a1, a2 = design.alpha1, design.alpha2
+    miss = np.maximum(np.maximum(np.abs(d - a1) - a2, a2 - np.minimum(d + a1, 2 * math.pi - d - a1)), 0.0)
+    expected = np.where(ik.excess > 0.0, np.maximum(miss, 1e-12), 0.0).max(axis=1)
+    np.testing.assert_allclose(K.closure_miss(design, ik), expected, atol=1e-12)
+    assert expected.max() > 0.05

@@ -123,14 +123,14 @@ def test_batched_ik_matches_reference_root_finder(id1: Design, mode: tuple[int, 
     for k in range(0, 25, 5):
         for i in range(3):
             assert angle_diff(ik.theta_in[k, i], ref_ik_leg(id1, Q[k], i, mode[i])) < 1e-9
-    _, b = kin.jacobians(ik.v, ik.w)
+    _, b = kin.jacobians(ik.v, ik.w, kin.U_AXES)
     assert np.all(np.sign(b) == np.asarray(mode))
 
 
 def test_batched_jacobian_and_conditioning_match_reference(id1: Design) -> None:
     Q = kin.orientation_matrix(*ORIENTATIONS.T)
     ik = kin.inverse_kinematics(id1, Q)
-    J = kin.kinematic_jacobian(ik.v, ik.w)
+    J = kin.kinematic_jacobian(ik.v, ik.w, kin.U_AXES)
     ic = kin.inverse_condition(J)
     for k in range(25):
         Jr = ref_J(id1, Q[k], ik.theta_in[k])
@@ -173,9 +173,9 @@ def test_velocity_equation_against_finite_differences_of_closure(id1: Design) ->
         thp = kin.inverse_kinematics(id1, Qp[None]).theta_in[0]
         thm = kin.inverse_kinematics(id1, Qm[None]).theta_in[0]
         theta_dot = ((thp - thm + np.pi) % (2 * np.pi) - np.pi) / (2 * h)
-        A, b = kin.jacobians(ik0.v, ik0.w)
+        A, b = kin.jacobians(ik0.v, ik0.w, kin.U_AXES)
         np.testing.assert_allclose(A[0] @ omega, b[0] * theta_dot, rtol=1e-6, atol=1e-7)
-        J = kin.kinematic_jacobian(ik0.v, ik0.w)[0]
+        J = kin.kinematic_jacobian(ik0.v, ik0.w, kin.U_AXES)[0]
         np.testing.assert_allclose(J @ omega, theta_dot, rtol=1e-6, atol=1e-7)
 
 
@@ -199,7 +199,7 @@ def test_passive_rates_eq14_and_leg_chain(id1: Design) -> None:
     ik = kin.inverse_kinematics(id1, Q)
     omega = RNG.normal(size=(25, 3))
     rates = references.leg_joint_rates(ik.v, ik.w, omega)
-    J = kin.kinematic_jacobian(ik.v, ik.w)
+    J = kin.kinematic_jacobian(ik.v, ik.w, kin.U_AXES)
     np.testing.assert_allclose(rates[..., 0], np.einsum("nij,nj->ni", J, omega), atol=1e-10)  # theta_dot = J omega
     u = kin.U_AXES
     uxw = np.cross(u, ik.w)
@@ -229,7 +229,7 @@ def test_leg_accelerations_against_time_differences(id1: Design) -> None:
     np.testing.assert_allclose(rates[0, :, 0], theta_dot, rtol=1e-5)
     np.testing.assert_allclose(acc[0, :, 0], theta_ddot, rtol=1e-3, atol=1e-3)
     # platform acceleration from prescribed input accelerations is the inverse map
-    od = kin.platform_acceleration(v, w, omega[None], theta_dot[None], theta_ddot[None])
+    od = kin.platform_acceleration(v, w, omega[None], theta_dot[None], theta_ddot[None], kin.U_AXES)
     np.testing.assert_allclose(od[0], omega_dot, rtol=1e-3, atol=1e-3)
 
 
@@ -238,7 +238,7 @@ def test_id1_min_inverse_condition_matches_table5(id1: Design) -> None:
     g = kin.workspace_grid(36, 46, 36)
     ik = kin.inverse_kinematics(id1, kin.orientation_matrix(*g.T))
     assert ik.reachable.all()
-    ic = kin.inverse_condition(kin.kinematic_jacobian(ik.v, ik.w))
+    ic = kin.inverse_condition(kin.kinematic_jacobian(ik.v, ik.w, kin.U_AXES))
     assert round(float(ic.min()), 3) == 0.253
 
 
@@ -246,7 +246,9 @@ def test_conditioning_depends_only_on_tilt_and_sigma_minus_phi(id1: Design) -> N
     ori = ORIENTATIONS[:6]
     shift = 0.7
     ic = lambda o: kin.inverse_condition(  # noqa: E731
-        kin.kinematic_jacobian(*(lambda r: (r.v, r.w))(kin.inverse_kinematics(id1, kin.orientation_matrix(*o.T))))
+        kin.kinematic_jacobian(
+            *(lambda r: (r.v, r.w, kin.U_AXES))(kin.inverse_kinematics(id1, kin.orientation_matrix(*o.T)))
+        )
     )
     moved = ori + np.array([shift, 0.0, shift])
     np.testing.assert_allclose(ic(ori), ic(moved), atol=1e-12)

@@ -194,7 +194,7 @@ def test_velocity_matches_leg_joint_rates_and_satisfies_constraints() -> None:
     rng = np.random.default_rng(7)
     omega = rng.normal(size=(10, 3))
     v_ax, w_ax = K.v_axes(d, th), K.w_axes(d, Q)
-    theta_dot = np.einsum("nij,nj->ni", K.kinematic_jacobian(v_ax, w_ax), omega)
+    theta_dot = np.einsum("nij,nj->ni", K.kinematic_jacobian(v_ax, w_ax, K.U_AXES), omega)
     vq = spm.velocity(Q, th, omega, theta_dot)
     np.testing.assert_allclose(vq[:, spm.idx_v], references.leg_joint_rates(v_ax, w_ax, omega), atol=1e-11)
     q = spm.configuration(Q, th)

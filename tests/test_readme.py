@@ -81,11 +81,8 @@ def test_references_into_docs_name_real_sections() -> None:
 
 
 def test_nothing_refers_outside_the_repository() -> None:
-    pattern = re.compile(r"DESIGN\.md|CONVENTIONS-internal|\.\./shared")
+    outside = ("DESIGN" + ".md", "CONVENTIONS" + "-internal", ".." + "/shared")  # split: this file is searched too
+    pattern = re.compile("|".join(re.escape(x) for x in outside))
     files = [*SOURCES, ROOT / "README.md", *(ROOT / "docs").glob("*.md")]
-    bad = [
-        str(p.relative_to(ROOT))
-        for p in files
-        if p.name != "test_readme.py" and pattern.search(p.read_text(encoding="utf-8"))
-    ]
+    bad = [str(p.relative_to(ROOT)) for p in files if pattern.search(p.read_text(encoding="utf-8"))]
     assert bad == []

@@ -458,13 +458,7 @@ def test_worst_deflections_equal_brute_force_over_the_moment_set(moment_set: str
     grid = workspace_grid(4, 4, 4)
     res = worst_deflections(d, s, grid)
     C = cartesian_compliance(d, s, grid)
-    mx = np.array(s.moment_box)
-    if moment_set == "box":
-        moments = np.array(list(itertools.product(*[(-m, m) for m in mx])))
-    else:
-        moments = np.vstack([np.diag(mx), -np.diag(mx)])
-    wr = np.hstack([np.zeros((len(moments), 3)), moments])
-    dx = np.abs(np.einsum("nij,kj->nki", C, wr)).max(axis=1)  # (n, 6), Eq. 27
+    dx = references.worst_deflections_brute_force(C, moment_set, np.array(s.moment_box))  # (n, 6), Eq. 27
     np.testing.assert_allclose(res.per_point, dx, rtol=1e-10)
     np.testing.assert_allclose(res.translation_m, dx[:, :3].max(axis=0), rtol=1e-10)
     np.testing.assert_allclose(res.rotation_rad, dx[:, 3:].max(axis=0), rtol=1e-10)

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import references
 
 from spm_pin import cli
 from spm_pin.commands import stiffness as cmd
@@ -474,13 +475,7 @@ def test_worst_deflections_of_a_general_design_on_the_full_grid(moment_set: str)
     np.testing.assert_array_equal(res.reachable, ik.reachable)
     pts = grid[ik.reachable]
     C = cartesian_compliance(GENERAL, s, pts)
-    mx = np.array(s.moment_box)
-    if moment_set == "box":
-        moments = np.array(list(itertools.product(*[(-m, m) for m in mx])))
-    else:
-        moments = np.vstack([np.diag(mx), -np.diag(mx)])
-    wr = np.hstack([np.zeros((len(moments), 3)), moments])
-    dx = np.abs(np.einsum("nij,kj->nki", C, wr)).max(axis=1)
+    dx = references.worst_deflections_brute_force(C, moment_set, np.array(s.moment_box))
     np.testing.assert_allclose(res.per_point[ik.reachable], dx, rtol=1e-10)
     assert np.all(res.per_point[~ik.reachable] == 0.0)
     np.testing.assert_allclose(res.translation_m, dx[:, :3].max(axis=0), rtol=1e-10)

@@ -146,7 +146,8 @@ def run(args: argparse.Namespace) -> int:
     """Evaluate and print."""
     design, cfg = design_and_config(args)
     overridden = bool(args.config) and any(
-        getattr(args, n, None) is not None for n in ("alpha1", "alpha2", "beta", "a", "R", "working_mode")
+        getattr(args, n, None) is not None
+        for n in ("alpha1", "alpha2", "beta", "a", "R", "working_mode", "architecture", "gamma")
     )
     if args.moment_set:
         cfg = dict(cfg)

@@ -150,27 +150,26 @@ def summary(result: ValidationResult, design: Design) -> dict:
     }
 
 
-def _eq30_result(design: Design, which: int, samples: int, moment: tuple[float, ...]) -> ValidationResult:
-    """An Eq. 30 trajectory with its inverse dynamics, in the shape of a validation result."""
-    if samples < 2:
-        raise ConfigError("--samples", f"must be >= 2, got {samples}")
-    traj: Trajectory = eq30_trajectory(design, which, samples)
+def _motion_result(design: Design, traj: Trajectory, moment: tuple[float, ...]) -> ValidationResult:
+    """A motion with its inverse dynamics, in the shape of a validation result (no singularity events)."""
     torques: TorqueResult = inverse_dynamics(cached_model(design), traj, moment)
     v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
     _, b = jacobians(v, w, u_axes(design))
-    det_a = normalized_det_a(v, w)
-    return ValidationResult(traj, torques, [], None, b, det_a)
+    return ValidationResult(traj, torques, [], None, b, normalized_det_a(v, w))
+
+
+def _eq30_result(design: Design, which: int, samples: int, moment: tuple[float, ...]) -> ValidationResult:
+    """An Eq. 30 trajectory with its inverse dynamics."""
+    if samples < 2:
+        raise ConfigError("--samples", f"must be >= 2, got {samples}")
+    return _motion_result(design, eq30_trajectory(design, which, samples), moment)
 
 
 def _user_result(
     design: Design, motion: SampledMotion | PointToPointMotion, moment: tuple[float, ...]
 ) -> ValidationResult:
-    """A user-defined motion with its inverse dynamics, in the shape of a validation result."""
-    traj = user_trajectory(design, motion)
-    torques = inverse_dynamics(cached_model(design), traj, moment)
-    v, w = v_axes(design, traj.theta_in), w_axes(design, traj.Q)
-    _, b = jacobians(v, w, u_axes(design))
-    return ValidationResult(traj, torques, [], None, b, normalized_det_a(v, w))
+    """A user-defined motion with its inverse dynamics."""
+    return _motion_result(design, user_trajectory(design, motion), moment)
 
 
 def _rates_of(motion: SampledMotion | PointToPointMotion) -> str:

@@ -35,9 +35,10 @@ def run(args: argparse.Namespace) -> int:
     design, _cfg = design_and_config(args)
     if not assembles_somewhere(design):
         d = design.degrees
+        gamma = f", gamma = {d['gamma']:g} deg" if "gamma" in d else ""
         raise AssemblyError(
-            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg cannot be assembled: "
-            "no platform orientation (tilt 0-180 deg) closes all three legs"
+            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg{gamma} cannot be "
+            "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
         )
     text = urdf_string(design)
     if args.output in (None, "-"):

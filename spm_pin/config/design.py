@@ -39,7 +39,7 @@ def _body_mass(table: Any, where: str, need_inertia: bool) -> BodyMass:
         raise ConfigError(f"{where}.{err.field.split('.', 1)[-1]}", str(err).split(": ", 1)[-1]) from None
 
 
-def _mass_model(table: Mapping[str, Any]) -> MassModel:
+def _mass_model(table: Mapping[str, Any], coaxial: bool = True) -> MassModel:
     where = "mass"
     check_keys(table, ("platform", "distal", "proximal", "platform_thickness", "sliding_unit", "rotor_inertia"), where)
     thickness = get_float(table, "platform_thickness", where, 0.006, lo=0.0, lo_open=True)
@@ -54,6 +54,8 @@ def _mass_model(table: Mapping[str, Any]) -> MassModel:
         gyration_radius=get_float(su_tab, "gyration_radius", "mass.sliding_unit", 0.02, lo=0.0, lo_open=True),
     )
     bodies: dict[str, BodyMass] = {}
+    if not coaxial and "sliding_unit" in table:
+        raise ConfigError("mass.sliding_unit", "applies to a coaxial SPM only (a general SPM has no sliding units)")
     for name, need in (("platform", True), ("distal", False), ("proximal", False)):
         if name in table:
             bodies[name] = _body_mass(table[name], f"mass.{name}", need)
@@ -107,7 +109,7 @@ def design_from_table(
     stiff = stiffness or {}
     E = get_float(stiff, "E", "stiffness", 210e9, lo=0.0, lo_open=True)
     G = get_float(stiff, "G", "stiffness", 81e9, lo=0.0, lo_open=True)
-    mass_model = _mass_model(mass or {})
+    mass_model = _mass_model(mass or {}, coaxial=architecture == "coaxial")
     return Design.from_degrees(
         alpha1,
         alpha2,

@@ -72,7 +72,7 @@ class ConstraintSettings:
     """Parameters of the constraints g1-g7 ([constraints]; paper Secs. 4.3, 5.2).
 
     Attributes:
-        R0: g1 lower bound of R sin(alpha1) [m] (0.120).
+        R0: g1 lower bound [m] of R sin(alpha1) (coaxial) or R sin(gamma) (general) (0.120).
         gap_min: g2 smallest gap between sliding units [rad] (10 deg; file key ``gap_min_deg``).
         min_inverse_condition: g4 lower bound of 1/kappa(J) (0.1).
         T_max: g7 maximum continuous actuator torque [N m] (15).

@@ -10,25 +10,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .ik import U_AXES
-
 __all__ = ["jacobians", "kinematic_jacobian", "inverse_condition", "normalized_det_a"]
 
 Array = NDArray[Any]
 
 
-def jacobians(v: Array, w: Array, u: Array = U_AXES) -> tuple[Array, Array]:
+def jacobians(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
     """A = [v_i x w_i]^T and b_i = (u_i x v_i) . w_i (Eq. 7).
 
-    v, w: (n, 3, 3); u: (3, 3) the design's actuated axes (:func:`spm_pin.kinematics.u_axes`; default the
-    coaxial -e_z) -> A (n, 3, 3), b (n, 3).
+    v, w: (n, 3, 3); u: (3, 3) the design's actuated axes (:func:`spm_pin.kinematics.u_axes`; required: a
+    general SPM's u_i are not the coaxial -e_z) -> A (n, 3, 3), b (n, 3).
     """
     A = np.cross(v, w)  # Eq. 7a
     b = np.einsum("nli,nli->nl", np.cross(u, v), w)  # Eq. 7b
     return A, b
 
 
-def kinematic_jacobian(v: Array, w: Array, u: Array = U_AXES) -> Array:
+def kinematic_jacobian(v: Array, w: Array, u: Array) -> Array:
     """J = B^-1 A (Eq. 8), theta_dot = J omega. (n, 3, 3); rows a_i / b_i (inf at a serial singularity)."""
     A, b = jacobians(v, w, u)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -11,7 +11,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .ik import U_AXES
 from .jacobians import jacobians
 
 __all__ = [
@@ -26,7 +25,7 @@ __all__ = [
 Array = NDArray[Any]
 
 
-def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array, u: Array = U_AXES) -> Array:
+def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array, u: Array) -> Array:
     """Joint rates [theta_dot, psi_dot, xi_dot] of each leg from the platform and input rates.
 
     Solves psi_dot v + xi_dot w = omega - theta_dot u (Eq. 13) with a = v x w: psi_dot = ((r x w) . a) /
@@ -43,7 +42,7 @@ def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array, u
 
 
 def leg_accelerations_given_inputs(
-    v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array, theta_ddot: Array, u: Array = U_AXES
+    v: Array, w: Array, omega: Array, omega_dot: Array, rates: Array, theta_ddot: Array, u: Array
 ) -> Array:
     """Joint accelerations of each leg from the platform and input accelerations (differentiated Eq. 13).
 
@@ -60,7 +59,7 @@ def leg_accelerations_given_inputs(
     return np.stack([theta_ddot, psi_dd, xi_dd], axis=-1)
 
 
-def admissible_velocity_map(v: Array, w: Array, u: Array = U_AXES) -> tuple[Array, Array]:
+def admissible_velocity_map(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
     """Per-leg joint rates for unit input rates, and omega per unit input rate.
 
     omega = A^-1 B theta_dot (Eq. 6); for theta_dot = e_k the rates of leg i follow from
@@ -85,7 +84,7 @@ def admissible_velocity_map(v: Array, w: Array, u: Array = U_AXES) -> tuple[Arra
     return np.stack([theta, psi, xi], axis=2).astype(np.float64), np.asarray(Jinv, dtype=np.float64)
 
 
-def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array, u: Array = U_AXES) -> Array:
+def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array, u: Array) -> Array:
     """c of the differentiated velocity equation A omega_dot = B theta_ddot + c (Eq. 6 differentiated).
 
     Dotting the differentiated Eq. 13 with a_i = v_i x w_i (a_i . v_i = a_i . w_i = 0, a_i . u_i = b_i):
@@ -99,7 +98,7 @@ def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array, u: Ar
 
 
 def platform_acceleration(
-    v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array, u: Array = U_AXES
+    v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array, u: Array
 ) -> Array:
     """Platform angular acceleration for prescribed input accelerations: A omega_dot = B theta_ddot + c
     (:func:`closure_bias`). v, w: (n, 3, 3); omega, theta_dot, theta_ddot: (n, 3) -> (n, 3) [rad/s^2].
@@ -109,7 +108,7 @@ def platform_acceleration(
     return np.linalg.solve(A, (b * theta_ddot + closure_bias(A, v, w, omega, rates, u))[..., None])[..., 0]
 
 
-def input_rates(v: Array, w: Array, omega: Array, omega_dot: Array, u: Array = U_AXES) -> tuple[Array, Array]:
+def input_rates(v: Array, w: Array, omega: Array, omega_dot: Array, u: Array) -> tuple[Array, Array]:
     """theta_dot = J omega (Eq. 8) and theta_ddot from A omega_dot = B theta_ddot + c (differentiated Eq. 6).
 
     c_i = psi_dot_i theta_dot_i a_i.(u x v_i) + xi_dot_i a_i.(omega x w_i).

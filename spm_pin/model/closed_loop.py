@@ -201,7 +201,13 @@ class SpmModel:
 
     def update(self, design: Design) -> SpmModel:
         """Rewrite the model in place for ``design`` (same tree): joint placements and axes, inertias, the
-        closure frames and constraint placements; datas are recreated. Returns ``self``."""
+        closure frames and constraint placements; datas are recreated. Returns ``self``.
+
+        Raises:
+            ValueError: ``design`` is of the other architecture (its links have other names: build anew).
+        """
+        if design.architecture != self.design.architecture:
+            raise ValueError(f"a {self.design.architecture} model cannot be updated to a {design.architecture} design")
         p = TreeParameters.of(design)
         m = self.model
         for i in range(3):

@@ -101,6 +101,10 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         if not design.is_coaxial:
             tab["design"] = {"architecture": design.architecture, **tab["design"]}
             tab["design"].setdefault("gamma", design.degrees["gamma"])
+        if "density" in config.raw.get("design", {}):
+            tab["design"]["density"] = config.raw["design"]["density"]
+        # the sections the evaluation depends on, so that `spm-pin evaluate design.toml` reproduces it
+        tab.update({k: config.raw[k] for k in ("mass", "workspace", "constraints", "stiffness") if k in config.raw})
         atomic_write_text(folder / "design.toml", toml_text(tab, header=f"{config.name}: {sel.id} ({sel.role})"))
         atomic_write_text(folder / "evaluation.json", ev.to_json() + "\n")
         files = ["design.toml", "evaluation.json"]
@@ -155,7 +159,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         plots.pareto_plot(
             out / "pareto.png",
             F if np.any(feas) else np.zeros((0, 2)),
-            feas_hist[:, 7:9],
+            feas_hist[:, columns.index("mass") : columns.index("mgci") + 1],
             {n: (p["spm_pin"]["mass"], p["spm_pin"]["mgci"], p["spm_pin"]["feasible"]) for n, p in paper.items()},
             {s["id"]: (s["objectives"]["mass"], s["objectives"]["mgci"]) for s in sel_info},
             title=f"{config.name}: Pareto front ({state.generation} generations)",

@@ -12,6 +12,8 @@ def index_html(summary: dict[str, Any], plots: bool) -> str:
     import html
 
     esc = html.escape
+    gamma = any("gamma" in s["variables"] for s in summary["selected"])
+    names = ("alpha1", "alpha2", "beta", "a", "R") + (("gamma",) if gamma else ())
     rows = []
     for s in summary["selected"]:
         v, o = s["variables"], s["objectives"]
@@ -25,7 +27,7 @@ def index_html(summary: dict[str, Any], plots: bool) -> str:
         rows.append(
             "<tr>"
             f"<td>{esc(s['id'])}</td><td>{esc(s['role'])}</td>"
-            + "".join(f"<td>{v[k]:.4g}</td>" for k in ("alpha1", "alpha2", "beta", "a", "R"))
+            + "".join(f"<td>{v[k]:.4g}</td>" for k in names)
             + f"<td>{o['mass']:.3f}</td><td>{o['mgci']:.4f}</td><td>{'yes' if s['feasible'] else 'no'}</td>"
             f"<td>{links}</td><td>{poster}</td></tr>"
         )
@@ -68,8 +70,9 @@ Files: <a href="pareto.csv">pareto.csv</a>, <a href="history.csv">history.csv</a
 <a href="summary.json">summary.json</a>, <a href="config.toml">config.toml</a>.</p>
 <h2>Selected designs</h2>
 <table><tr><th>id</th><th>role</th><th>alpha1 [deg]</th><th>alpha2 [deg]</th><th>beta [deg]</th><th>a [m]</th>
-<th>R [m]</th><th>m_spm [kg]</th><th>MGCI</th><th>feasible</th><th>files</th><th>recording</th></tr>
-{"".join(rows) or '<tr><td colspan="12">no feasible design</td></tr>'}
+<th>R [m]</th>{"<th>gamma [deg]</th>" if gamma else ""}<th>m_spm [kg]</th><th>MGCI</th><th>feasible</th><th>files</th>
+<th>recording</th></tr>
+{"".join(rows) or '<tr><td colspan="13">no feasible design</td></tr>'}
 </table>
 <h2>The paper's Table 5 designs re-evaluated (paper's values in brackets)</h2>
 <table><tr><th>design</th><th>m_spm [kg]</th><th>MGCI</th><th>min 1/kappa</th><th>feasible</th><th>violated</th></tr>
