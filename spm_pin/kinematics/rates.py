@@ -97,9 +97,7 @@ def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array, u: Ar
     )
 
 
-def platform_acceleration(
-    v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array, u: Array
-) -> Array:
+def platform_acceleration(v: Array, w: Array, omega: Array, theta_dot: Array, theta_ddot: Array, u: Array) -> Array:
     """Platform angular acceleration for prescribed input accelerations: A omega_dot = B theta_ddot + c
     (:func:`closure_bias`). v, w: (n, 3, 3); omega, theta_dot, theta_ddot: (n, 3) -> (n, 3) [rad/s^2].
     """
