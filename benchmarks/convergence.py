@@ -3,7 +3,7 @@ runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
                                                [--out benchmarks/convergence.json]
-                                               [--also-reference FILE.json]
+                                               [--also-reference FILE.json] [--check] [--quiet]
 
 For every seed s = 1..seeds, one run of ``factor`` times the config's generations (40 x 1000) with the
 config's algorithm settings; the feasible front of the population after the config's generations
@@ -16,7 +16,8 @@ use the config's reference point (mass 12 kg, MGCI 1.0). Prints a markdown table
 ratio >= 98 %), and writes the same figures to ``--out`` (JSON, written atomically). ``--also-reference``
 takes the ``reference_front`` of an earlier such JSON (e.g. of other algorithm settings) and also reports each
 run's ratio to the non-dominated union of both references (the best front known), so that a change of the
-algorithm cannot look better by weakening its own reference.
+algorithm cannot look better by weakening its own reference. Progress goes to stderr: a bar over all the
+runs' generations on a terminal, else a line every ~10 % of them and one per seed (``--quiet``: none).
 """
 
 from __future__ import annotations
@@ -36,7 +37,16 @@ import numpy as np
 from spm_pin.atomic import atomic_write_text
 from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.evaluate import VARIABLE_NAMES
-from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, non_dominated, run_generations
+from spm_pin.study import (
+    Progress,
+    front_objectives,
+    hypervolume,
+    make_backend,
+    new_state,
+    non_dominated,
+    progress_mode,
+    run_generations,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -49,18 +59,30 @@ def _front_variables(algorithm) -> np.ndarray:
 
 
 def _run(
-    config: StudyConfig, backend, tmp: Path, snapshot_at: int | None = None
+    config: StudyConfig,
+    backend,
+    tmp: Path,
+    snapshot_at: int | None = None,
+    bar: Progress | None = None,
+    label: str = "",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Front (objectives) after the last generation, its variables, and the front after ``snapshot_at``."""
+    """Front (objectives) after the last generation, its variables, and the front after ``snapshot_at``;
+    each generation advances ``bar`` by one."""
     state = new_state(config)
     snap: list[np.ndarray] = []
+    done = 0 if bar is None else bar.n
 
     def progress(st, _wall: float) -> None:
         if st.generation == snapshot_at:
-            snap.append(_front_objectives(st.algorithm).copy())
+            snap.append(front_objectives(st.algorithm).copy())
+        if bar is not None:
+            hv = st.hv[-1] if st.hv else 0.0
+            bar.update(done + st.generation, f"{label} gen {st.generation}/{config.algorithm.generations}  HV {hv:.5f}")
 
     run_generations(state, config, backend, tmp, progress=progress)
-    final = _front_objectives(state.algorithm)
+    final = front_objectives(state.algorithm)
+    if bar is not None and state.generation < config.algorithm.generations:  # a search that ended early
+        bar.update(done + config.algorithm.generations, f"{label} ended at gen {state.generation}")
     return final, _front_variables(state.algorithm), (snap[0] if snap else final)
 
 
@@ -79,6 +101,7 @@ def main() -> None:
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "convergence.json"), help="JSON results")
     parser.add_argument("--check", action="store_true", help="also run each short run separately and compare")
     parser.add_argument("--also-reference", default="", help="an earlier convergence JSON: also the ratio to both")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args()
     base = StudyConfig.from_file(args.config)
     base = dataclasses.replace(base, parallel=ParallelSettings(workers=args.workers))
@@ -106,15 +129,17 @@ def main() -> None:
     long_fronts: list[np.ndarray] = []
     long_vars: list[np.ndarray] = []
     t0 = time.perf_counter()
+    total = args.seeds * (long_gens + (gens if args.check else 0))
+    bar = Progress(total, label="generations", mode=progress_mode(args.quiet), line_file=sys.stderr)
     try:
-        with tempfile.TemporaryDirectory() as tmp:
+        with tempfile.TemporaryDirectory() as tmp, bar:
             for seed in range(1, args.seeds + 1):
                 cfg = dataclasses.replace(base, seed=seed)
                 long_cfg = dataclasses.replace(cfg, algorithm=dataclasses.replace(cfg.algorithm, generations=long_gens))
                 t_seed = time.perf_counter()
-                F_long, X_long, F = _run(long_cfg, backend, Path(tmp), snapshot_at=gens)
+                F_long, X_long, F = _run(long_cfg, backend, Path(tmp), snapshot_at=gens, bar=bar, label=f"seed {seed}")
                 if args.check:
-                    F_sep, _, _ = _run(cfg, backend, Path(tmp))
+                    F_sep, _, _ = _run(cfg, backend, Path(tmp), bar=bar, label=f"seed {seed} check")
                     if F_sep.shape != F.shape or not np.array_equal(F_sep, F):
                         raise SystemExit(f"seed {seed}: the separate {gens}-generation run differs from the snapshot")
                 long_fronts.append(F_long)
@@ -129,11 +154,9 @@ def main() -> None:
                         "wall_s": time.perf_counter() - t_seed,
                     }
                 )
-                print(
+                bar.write(
                     f"seed {seed}: HV {rows[-1]['hv']:.5f} ({len(F)} designs, {gens} generations); long run HV "
-                    f"{rows[-1]['hv_long']:.5f} ({time.perf_counter() - t0:.0f} s)",
-                    file=sys.stderr,
-                    flush=True,
+                    f"{rows[-1]['hv_long']:.5f} ({time.perf_counter() - t0:.0f} s)"
                 )
     finally:
         backend.close()

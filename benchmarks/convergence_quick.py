@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--first-seed 1] [--jobs 2] [--config PATH]
                                                      [--reference benchmarks/convergence.json] [--out
-                                                     FILE.json]
+                                                     FILE.json] [--quiet]
 
 Runs seeds first-seed .. first-seed + seeds - 1 of the config's study (``jobs`` runs at a time, each
 evaluated in-process) and prints each run's hypervolume, its ratio to the reference HV of ``--reference``
@@ -10,7 +10,8 @@ evaluated in-process) and prints each run's hypervolume, its ratio to the refere
 family (strictly above 90) and how many of its front's alpha1-mirror images cannot reach the workspace;
 ``--out`` also writes them as JSON. For tuning the algorithm settings: ~2-3 min for 5 seeds on 2 cores, with
 the same search. The reference HV is only valid for the settings it was computed with: re-run
-benchmarks/convergence.py for the figures to quote.
+benchmarks/convergence.py for the figures to quote. Progress goes to stderr: a bar over all the runs'
+generations on a terminal, else a line every ~10 % of them (``--quiet``: none).
 """
 
 from __future__ import annotations
@@ -30,9 +31,31 @@ import numpy as np
 from spm_pin.atomic import atomic_write_text
 from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.evaluate import Evaluator
-from spm_pin.study import _front_objectives, hypervolume, make_backend, new_state, run_generations
+from spm_pin.study import (
+    Progress,
+    front_objectives,
+    hypervolume,
+    make_backend,
+    new_state,
+    progress_mode,
+    run_generations,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: (in a job) the generations done by all the jobs, shared with the parent
+_DONE = None
+
+
+def _init_job(done) -> None:  # noqa: ANN001
+    global _DONE
+    _DONE = done
+
+
+def _count_generation(_state, _wall: float) -> None:
+    if _DONE is not None:
+        with _DONE.get_lock():
+            _DONE.value += 1
 
 
 def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, int]:
@@ -45,8 +68,11 @@ def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, in
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         state = new_state(cfg)
-        run_generations(state, cfg, backend, Path(tmp))
-    F = _front_objectives(state.algorithm)
+        run_generations(state, cfg, backend, Path(tmp), progress=_count_generation)
+    if _DONE is not None and state.generation < cfg.algorithm.generations:  # a search that ended early
+        with _DONE.get_lock():
+            _DONE.value += cfg.algorithm.generations - state.generation
+    F = front_objectives(state.algorithm)
     opt = state.algorithm.opt
     X = np.asarray(opt.get("X"), dtype=float)[opt.get("feas").astype(bool).ravel()]
     upper = float(np.mean(X[:, 0] > 90.0)) if len(X) else float("nan")
@@ -68,6 +94,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time")
     parser.add_argument("--reference", default=str(ROOT / "benchmarks" / "convergence.json"))
     parser.add_argument("--out", default="", help="also write the figures to this JSON file (atomically)")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args()
     if args.seeds < 1 or args.first_seed < 0 or args.jobs < 1:
         parser.error("--seeds and --jobs must be >= 1 and --first-seed >= 0")
@@ -77,10 +104,23 @@ def main() -> None:
         hv_ref = float(json.loads(Path(args.reference).read_text(encoding="utf-8"))["reference_hv"])
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
-    with ctx.Pool(args.jobs) as pool:
-        res = pool.map(
+    done = ctx.Value("q", 0)
+    total = args.seeds * StudyConfig.from_file(args.config).algorithm.generations
+    bar = Progress(total, label="generations", mode=progress_mode(args.quiet), line_file=sys.stderr)
+    with ctx.Pool(args.jobs, initializer=_init_job, initargs=(done,)) as pool, bar:
+        jobs = pool.map_async(
             _short_run, [(args.config, s) for s in range(args.first_seed, args.first_seed + args.seeds)], chunksize=1
         )
+        shown = 0
+        while True:
+            jobs.wait(0.5)
+            n = min(total, int(done.value))
+            if n > shown:
+                bar.update(n, f"{args.seeds} seeds, {args.jobs} at a time")
+                shown = n
+            if jobs.ready():
+                break
+        res = jobs.get()
     print(f"reference HV {hv_ref:.5f}\n")
     print("| seed | HV | ratio | front | alpha1 > 90 deg | mirrors not assemblable | wall |")
     print("|---:|---:|---:|---:|---:|---:|---:|")

@@ -8,9 +8,7 @@ from __future__ import annotations
 
 import errno
 import os
-import pickle
 import stat
-import types
 from pathlib import Path
 
 import pytest
@@ -121,11 +119,14 @@ def test_urdf_export_failing_mid_write_keeps_the_previous_urdf(
     assert _listing(tmp_path) == ["spm.urdf"]
 
 
+@pytest.mark.parametrize("failing", ["arrays", "json"])
 def test_study_checkpoint_failing_mid_write_keeps_the_previous_checkpoint(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], failing: str
 ) -> None:
-    """The checkpoint write of generation 2 fails half-way through the pickle: the study stops with a one-line
-    error, generation 1's checkpoint is intact, and resuming from it ends as an uninterrupted run does."""
+    """The checkpoint write of generation 2 fails half-way through its arrays file, or half-way through its
+    JSON (after the new arrays file is in place): the study stops with a one-line error, generation 1's
+    checkpoint is intact and consistent (its JSON with its own arrays), and resuming from it ends as an
+    uninterrupted run does."""
     from test_study import NO_PICTURES, TINY
 
     from spm_pin.study import checkpoint, load_checkpoint
@@ -133,29 +134,32 @@ def test_study_checkpoint_failing_mid_write_keeps_the_previous_checkpoint(
     cfg = tmp_path / "study.toml"
     cfg.write_text(TINY + NO_PICTURES)
     out = tmp_path / "run"
-    written: list[int] = []
+    written: list[str] = []
+    real = checkpoint._save_bytes
 
-    def dump(obj: object, fh, protocol: int | None = None) -> None:  # noqa: ANN001
-        generation = obj["state"].generation  # type: ignore[index]
-        if generation == 2:  # the checkpoint after generation 2: half of it, then the disk is full
-            data = pickle.dumps(obj, protocol=protocol)
-            fh.write(data[: len(data) // 2])
-            fh.flush()
+    def save_bytes(tmp: Path, data: bytes) -> None:
+        kind = "arrays" if tmp.name.startswith(".checkpoint-") else "json"
+        if kind == failing and written.count(kind) == 2:  # generation 2's: half of it, then the disk is full
+            with tmp.open("wb") as fh:
+                fh.write(data[: len(data) // 2])
+                fh.flush()
+            assert tmp.stat().st_size == len(data) // 2 > 100
             raise _disk_full()
-        pickle.dump(obj, fh, protocol=protocol)
-        written.append(generation)
+        real(tmp, data)
+        written.append(kind)
 
-    monkeypatch.setattr(
-        checkpoint, "pickle", types.SimpleNamespace(dump=dump, HIGHEST_PROTOCOL=pickle.HIGHEST_PROTOCOL)
-    )
+    monkeypatch.setattr(checkpoint, "_save_bytes", save_bytes)
     assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "No space left" in err
     monkeypatch.undo()
-    assert written == [0, 1]  # the checkpoints before generation 1 and after it
+    # the checkpoints before generation 1 and after it, and for a failing JSON generation 2's arrays
+    assert written == ["arrays", "json"] * 2 + (["arrays"] if failing == "json" else [])
+    assert len(list(out.glob("checkpoint-*.npz"))) == (2 if failing == "json" else 1)
     assert load_checkpoint(out).generation == 1
     assert not [name for name in _listing(out) if name.endswith(".tmp")]
     assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
+    assert len(list(out.glob("checkpoint-*.npz"))) == 1  # the stray arrays file is gone
     fresh = tmp_path / "fresh"
     assert cli.main(["study", "run", str(cfg), "--out", str(fresh), "--quiet"]) == 0
     assert (out / "pareto.csv").read_bytes() == (fresh / "pareto.csv").read_bytes()

@@ -247,7 +247,7 @@ def test_non_assemblable_designs_give_finite_violations(x: tuple[float, ...]) ->
     e = ev.evaluate_variables(x)
     vals = e.constraint_values
     assert set(vals) == set(CONSTRAINT_NAMES)
-    assert all(v is not None and math.isfinite(v) for v in vals.values())
+    assert all(vals[n] is not None and math.isfinite(vals[n]) for n in e.active)  # g8 is inactive by default
     assert math.isfinite(e.mass) and math.isfinite(e.mgci)
     assert vals["g3"] > 0.0 and not e.feasible
     for name in ("g4", "g5", "g6", "g7"):
@@ -292,7 +292,7 @@ def test_settings_parsing_rejects_bad_values() -> None:
     with pytest.raises(ConfigError, match="workspace.gci_measure"):
         evaluation_settings({"workspace": {"gci_measure": "median"}})
     with pytest.raises(ConfigError, match="constraints.active"):
-        evaluation_settings({"constraints": {"active": ["g8"]}})
+        evaluation_settings({"constraints": {"active": ["g9"]}})
     with pytest.raises(ConfigError, match="constraints.T_max"):
         evaluation_settings({"constraints": {"T_max": -1.0}})
     with pytest.raises(ConfigError, match="stiffness.moment_set"):

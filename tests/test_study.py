@@ -105,7 +105,7 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
         "pareto.csv",
         "history.csv",
         "summary.json",
-        "checkpoint.pkl",
+        "checkpoint.json",
         "pareto.png",
         "scatter_matrix.png",
         "convergence.png",
@@ -115,6 +115,7 @@ def test_tiny_study_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert cfg["algorithm"]["population"] == 8 and cfg["study"]["bounds"] == FEASIBLE_BOUNDS
     summary = json.loads((out / "summary.json").read_text())
     assert summary["seed"] == 7 and summary["evaluations"] == 24 and len(summary["hypervolume"]) == 3
+    assert len(list(out.glob("checkpoint-*.npz"))) == 1  # the arrays of the last checkpoint only
     assert set(summary["versions"]) >= {"spm_pin", "pymoo", "pin", "numpy"}
     assert set(summary["paper_designs"]) == {"ID-I", "ID-II", "ID-III"}
     history = _csv(out / "history.csv")
@@ -162,7 +163,7 @@ def test_resume_after_interruption_is_bitwise_identical(tmp_path: Path, capsys: 
     assert cli.main(["study", "run", str(cfg), "--out", str(part), "--quiet", "--stop-after", "2"]) == 130
     err = capsys.readouterr().err
     assert f"spm-pin study resume {part}" in err
-    assert not (part / "pareto.csv").exists() and (part / "checkpoint.pkl").exists()
+    assert not (part / "pareto.csv").exists() and (part / "checkpoint.json").exists()
     assert cli.main(["study", "resume", str(part), "--quiet", "--stop-after", "4"]) == 130
     assert cli.main(["study", "resume", str(part), "--quiet"]) == 0
     for name in ("pareto.csv", "history.csv"):
@@ -178,21 +179,27 @@ def _sigint_as_in_a_terminal() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+def _checkpoint_generation(out: Path) -> int:
+    """The generation of the checkpoint in ``out`` (-1 while there is none)."""
+    try:
+        return int(json.loads((out / "checkpoint.json").read_text())["state"]["generation"])
+    except (OSError, ValueError, KeyError):
+        return -1
+
+
 def test_ctrl_c_writes_a_resumable_checkpoint(tmp_path: Path) -> None:
     cfg = _write(tmp_path, TINY.replace("generations = 3", "generations = 400") + NO_PICTURES)
     out = tmp_path / "sigint"
     proc = subprocess.Popen(
         [sys.executable, "-m", "spm_pin.cli", "study", "run", str(cfg), "--out", str(out)],
-        stdout=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
         preexec_fn=_sigint_as_in_a_terminal,
     )
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()  # type: ignore[union-attr]
-        if line.startswith("gen    3/"):
-            break
+    while time.monotonic() < deadline and _checkpoint_generation(out) < 3 and proc.poll() is None:
+        time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -624,12 +631,16 @@ def test_split_families_false_gives_one_population_with_the_mirror(tmp_path: Pat
     assert type(algorithm) is NSGA2 and algorithm.pop_size == 6 and algorithm.mating.mutation.mirror_prob == 0.1
 
 
-def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(tmp_path: Path) -> None:
-    """A 0.1 checkpoint holds one NSGA-II whose mutation is a MirrorPM without difference_* attributes, and a
-    config without split_families, mirror_prob or difference_prob (whose defaults have changed since): resume
-    must read it as the search it is (from its pickled mutation), not fail on today's defaults or misreport
-    them, and end as an uninterrupted run of the same search does."""
-    from spm_pin.study import MirrorPM, load_checkpoint, write_checkpoint
+def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A 0.1 checkpoint is a pickle (checkpoint.pkl) of one NSGA-II whose mutation is a MirrorPM without
+    difference_* attributes, and a config without split_families, mirror_prob or difference_prob (whose
+    defaults have changed since). Resume refuses it in one line that says how to go on, and with
+    --trust-pickle reads it as the search it is (from its pickled mutation), not failing on today's defaults
+    or misreporting them, and ends as an uninterrupted run of the same search does; its later checkpoints
+    are data (checkpoint.json) holding the search's keys."""
+    from spm_pin.study import MirrorPM, load_checkpoint
 
     text = TINY.replace(
         "population = 8\n",
@@ -647,12 +658,23 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(tmp_path: Path) -> 
     state.algorithm.mating.mutation = old
     for key in ("split_families", "mirror_prob", "beta_face_fraction", "difference_prob"):  # as 0.1 wrote it
         state.config_raw["algorithm"].pop(key, None)
-    write_checkpoint(out, state)
-    assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
+    for name in ["checkpoint.json", *(p.name for p in out.glob("checkpoint-*.npz"))]:
+        (out / name).unlink()
+    with (out / "checkpoint.pkl").open("wb") as fh:  # 0.1.0's checkpoint file
+        pickle.dump({"version": 1, "state": state}, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    capsys.readouterr()
+    assert cli.main(["study", "resume", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "checkpoint.pkl is a pickle from spm_pin 0.1.0" in err
+    assert "could run code" in err and "--trust-pickle" in err
+    assert cli.main(["study", "resume", str(out), "--quiet", "--trust-pickle"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     algorithm = summary["algorithm"]
     assert (algorithm["split_families"], algorithm["mirror_prob"], algorithm["difference_prob"]) == (False, 0.1, 0.0)
-    assert type(load_checkpoint(out).algorithm.mating.mutation) is MirrorPM
+    saved = json.loads((out / "checkpoint.json").read_text())["state"]["config"]["algorithm"]
+    assert (saved["split_families"], saved["mirror_prob"], saved["difference_prob"]) == (False, 0.1, 0.0)
+    mutation = load_checkpoint(out).algorithm.mating.mutation  # rebuilt from the config, not unpickled
+    assert (mutation.mirror_prob, mutation.difference_prob) == (0.1, 0.0)
     fresh = tmp_path / "fresh"
     assert cli.main(["study", "run", str(cfg), "--out", str(fresh), "--quiet"]) == 0
     assert _front(out) == _front(fresh)

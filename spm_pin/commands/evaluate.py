@@ -1,4 +1,4 @@
-"""``spm-pin evaluate``: objectives, constraints g1-g7 and diagnostics of one design (Eq. 31)."""
+"""``spm-pin evaluate``: objectives, constraints g1-g8 and diagnostics of one design (Eq. 31)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from ..evaluate import Evaluation, Evaluator, paper_reference
 from ._common import add_design_arguments, design_and_config
 
 NAME = "evaluate"
-HELP = "objectives (mass, MGCI), constraints g1-g7 and diagnostics of one design (paper Eq. 31)"
+HELP = "objectives (mass, MGCI), constraints g1-g8 and diagnostics of one design (paper Eq. 31)"
 
 _PAPER_KEYS = ("name", "mass", "mgci", "min_inverse_condition")
 _MEANING = {
@@ -25,6 +25,7 @@ _MEANING = {
     "g5": "translation <= max_translation",
     "g6": "rotation <= max_rotation",
     "g7": "actuator torque <= T_max",
+    "g8": "clearance between links >= min_clearance",
 }
 
 
@@ -133,6 +134,18 @@ def render_text(ev: Evaluation, paper: tuple[str, dict[str, float]] | None = Non
             f"leg {d.max_torque_leg}, t = {d.max_torque_time_s:.3f} s "
             f"(per trajectory {per[0]:.3f}, {per[1]:.3f} N m)"
         )
+    if d.clearance_m is not None:
+        if d.clearance_clipped == "above":
+            lines.append(f"  clearance above {d.clearance_m * 1e3:.3f} mm (the window of g8)")
+        else:
+            where = (
+                f"trajectory {d.clearance_trajectory}, t = {d.clearance_time_s:.3f} s"
+                if d.clearance_trajectory is not None
+                else f"{_deg(d.at_clearance_deg)} deg"
+            )
+            deeper = " or less (a deeper penetration)" if d.clearance_clipped == "below" else ""
+            bodies = " - ".join(d.clearance_bodies or ())
+            lines.append(f"  clearance {d.clearance_m * 1e3:.3f} mm{deeper} between {bodies} at {where}")
     if d.note:
         lines.append(f"  note: {d.note}")
     return "\n".join(lines)

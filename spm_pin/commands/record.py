@@ -57,13 +57,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Record; print what was written (sizes, frame rates, render time)."""
+    from ..config import mount_settings
     from ..errors import ConfigError
-    from ..viz import record_design
+    from ..mount import scene_urdf
+    from ..viz import load_visual_model, record_design
 
     w, h = args.size
     if not (16 <= w <= 8192 and 16 <= h <= 8192):
         raise ConfigError("--size", f"W and H must lie in [16, 8192] px, got {w} {h}")
     design, cfg = design_and_config(args)
+    mount = mount_settings(cfg)  # [mount]: the SPM on its host robot, the host at its nominal configuration
     trajectory, slowdown = scenario_of(design, cfg, args)
     span = float(trajectory.t[-1] - trajectory.t[0])
     if args.duration is not None and args.duration > span + 1e-9:
@@ -88,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         title=f"spm_pin: trajectory {Path(args.trajectory).name}",
         window_size=tuple(args.size),
         log=log,
+        vm=None if mount is None else load_visual_model(design, *scene_urdf(design, mount)),
     )
     print(
         f"wrote {res.html} ({res.size_bytes / 1e6:.2f} MB, {res.n_frames} frames at {res.fps:g} fps, "

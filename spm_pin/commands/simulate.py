@@ -19,7 +19,9 @@ on the inputs, ``--pd KP KD``) and writes ``forward.csv`` and its tracking error
   tilt, tau = actuator torques including the external moment, Eq. 18);
 - ``DIR/motion.png``: platform angles and actuator torques against time (like Fig. 7);
 - ``DIR/summary.json``: serial singularities met (leg changing working mode), a parallel singularity that
-  stopped the motion (``on_singularity = "truncate"``), loop-closure residual of the motion, torque peaks.
+  stopped the motion (``on_singularity = "truncate"``), loop-closure residual of the motion, torque peaks, the
+  peaks of the SPM's reaction wrench on its base (``base_wrench``; with a [mount] section, under the gravity
+  of the host's nominal configuration: :func:`spm_pin.mount.simulation_base_wrench`).
 
 Errors (unreachable orientation, parallel singularity with ``on_singularity = "error"``, bad config or motion
 file) are raised before anything is written.
@@ -35,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import motion_source, simulation_settings
+from ..config import motion_source, mount_settings, simulation_settings
 from ..design import Design
 from ..dynamics import (
     PointToPointMotion,
@@ -53,6 +55,7 @@ from ..dynamics import (
 )
 from ..errors import ConfigError
 from ..kinematics import jacobians, normalized_det_a, u_axes, v_axes, w_axes
+from ..mount import simulation_base_wrench
 from ._common import add_design_arguments, design_and_config, finite_float
 
 NAME = "simulate"
@@ -181,6 +184,7 @@ def _rates_of(motion: SampledMotion | PointToPointMotion) -> str:
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the outputs; returns 0. Everything is computed before anything is written."""
     design, cfg = design_and_config(args)
+    mount = mount_settings(cfg)
     user = motion_source(cfg, args.trajectory)
     if user is not None:
         if args.moment is not None:
@@ -214,6 +218,7 @@ def run(args: argparse.Namespace) -> int:
     info = summary(result, design)
     info["trajectory"] = args.trajectory
     info["external_moment_Nm"] = list(moment)
+    info["base_wrench"] = simulation_base_wrench(cached_model(design), result.trajectory, moment, mount)
     if user is not None:
         info["rates"] = _rates_of(user)
     replay: ReplayResult | None = None

@@ -2,9 +2,11 @@
 
 ``run`` validates the whole config before creating anything, refuses an existing non-empty results folder,
 writes ``config.toml`` (the config as run, CLI overrides applied) and a checkpoint after every generation, and
-finally the results (see :mod:`spm_pin.report`). Ctrl-C (or SIGTERM) stops after the last completed
-generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume`` continues to
-exactly the result of an uninterrupted run.
+finally the results (see :mod:`spm_pin.report`). Progress: a bar updated in place on a terminal, a line every
+~10 % of the generations otherwise, nothing with ``--quiet``. Ctrl-C (or SIGTERM) stops after the last
+completed generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume``
+continues to exactly the result of an uninterrupted run. A checkpoint of spm_pin 0.1.0 (a pickle) is read
+only with ``resume --trust-pickle``.
 """
 
 from __future__ import annotations
@@ -24,13 +26,17 @@ from ..config import StudyConfig, load_toml
 from ..errors import ConfigError, SpmError
 from ..report import toml_text, write_results
 from ..study import (
+    LEGACY_CHECKPOINT_NAME,
     FamilySplitSearch,
+    Progress,
     StudyInterrupted,
     StudyState,
     front_objectives,
+    has_checkpoint,
     load_checkpoint,
     make_backend,
     new_state,
+    progress_mode,
     run_generations,
     write_checkpoint,
 )
@@ -65,7 +71,9 @@ def _backend_flags(p: argparse.ArgumentParser) -> None:
         "--workers", type=_workers, metavar="N", help="local worker processes (0 = all cores; 1 = in-process)"
     )
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://10.0.0.1:8786")
-    p.add_argument("--quiet", action="store_true", help="no progress line per generation (log lines only)")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress (default: a bar on a terminal, else a line every ~10 %%)"
+    )
     p.add_argument("--stop-after", type=_positive_int, help=argparse.SUPPRESS)  # testing: stop like Ctrl-C
 
 
@@ -79,6 +87,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     _backend_flags(p_run)
     p_res = sub.add_parser("resume", help="continue an interrupted study", description="continue an interrupted study")
     p_res.add_argument("dir", help="the study's results folder")
+    p_res.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help=f"read a {LEGACY_CHECKPOINT_NAME} of spm_pin 0.1.0 (a pickle: loading it can run any code)",
+    )
     _backend_flags(p_res)
 
 
@@ -107,25 +120,25 @@ def _default_out(config: StudyConfig) -> Path:
     return out
 
 
-def _progress(config: StudyConfig, quiet: bool) -> Any:
-    total = config.algorithm.generations
+def _status(state: StudyState) -> str:
+    """The progress text of a generation: evaluations, feasible share, best objectives, hypervolume."""
+    front = front_objectives(state.algorithm)
+    best = (
+        f"lightest {front[:, 0].min():.3f} kg  best MGCI {front[:, 1].min():.4f}"
+        if len(front)
+        else "no feasible design yet"
+    )
+    feasible = f"{100 * state.feasible_fraction[-1]:5.1f}%" if state.feasible_fraction else "    -"
+    hv = f"{state.hv[-1]:.4f}" if state.hv else "-"
+    return f"evals {state.n_evaluations:6d}  feasible {feasible}  {best}  HV {hv}"
 
+
+def _progress(progress: Progress, quiet: bool) -> Any:
     def report(state: StudyState, wall: float) -> None:
-        front = front_objectives(state.algorithm)
-        best = (
-            f"best mass {front[:, 0].min():7.3f} kg  best MGCI {front[:, 1].min():.4f}"
-            if len(front)
-            else "no feasible design yet"
-        )
-        line = (
-            f"gen {state.generation:4d}/{total}  evals {state.n_evaluations:6d}  "
-            f"feasible {100 * state.feasible_fraction[-1]:5.1f}%  {best}  HV {state.hv[-1]:.4f}  "
-            f"({wall:.1f} s)"
-        )
+        status = _status(state)
         if quiet:
-            log.info(line)
-        else:
-            print(line, flush=True)
+            log.info("gen %d/%d  %s  (%.1f s)", state.generation, progress.total, status, wall)
+        progress.update(state.generation, status, elapsed=wall, final=state.complete)
 
     return report
 
@@ -157,8 +170,10 @@ def _run_with_backend(
                 f"{config.seed}, evaluations on {backend.description}; results in {out}",
                 flush=True,
             )
+        progress = Progress(config.algorithm.generations, initial=state.generation, mode=progress_mode(args.quiet))
         try:
-            run_generations(state, config, backend, out, _progress(config, args.quiet), args.stop_after)
+            with progress:
+                run_generations(state, config, backend, out, _progress(progress, args.quiet), args.stop_after)
         except StudyInterrupted as stop:
             print(f"spm-pin study: interrupted: {stop}", file=sys.stderr)
             return 130
@@ -192,7 +207,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise SpmError(
             f"results folder {out} exists and is not empty; choose another --out or remove it"
-            + (f" (to continue it: spm-pin study resume {out})" if (out / "checkpoint.pkl").exists() else "")
+            + (f" (to continue it: spm-pin study resume {out})" if has_checkpoint(out) else "")
         )
     if config.visualization.record and config.visualization.poster:
         from ..errors import SpmError as _SpmError
@@ -253,10 +268,11 @@ def _one_population_keys(algorithm: Any) -> dict[str, Any]:
 
 def _cmd_resume(args: argparse.Namespace) -> int:
     out = Path(args.dir)
-    state = load_checkpoint(out)
+    state = load_checkpoint(out, trust_pickle=args.trust_pickle)
+    if not isinstance(state.algorithm, FamilySplitSearch):  # (a checkpoint of 0.1 may lack the keys)
+        algorithm = {**_one_population_keys(state.algorithm), **state.config_raw.get("algorithm", {})}
+        state.config_raw = {**state.config_raw, "algorithm": algorithm}  # kept by the next checkpoints
     cfg = _apply_parallel_overrides(state.config_raw, args)
-    if not isinstance(state.algorithm, FamilySplitSearch):
-        cfg["algorithm"] = {**_one_population_keys(state.algorithm), **cfg.get("algorithm", {})}
     config = StudyConfig.from_config(cfg, default_name=out.name)
     if state.complete and (out / "summary.json").is_file():
         print(f"study {config.name} in {out} is already complete ({state.generation} generations)")

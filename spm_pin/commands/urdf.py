@@ -3,6 +3,8 @@
 spm-pin urdf export CONFIG.toml -o spm.urdf
 spm-pin urdf export --alpha1 47.2 --alpha2 91.7 --beta 88.4 --a 0.012 --R 0.1659 -o spm.urdf
 spm-pin urdf export CONFIG.toml            # (or -o -) prints the URDF on stdout
+
+With a [mount] section the URDF is that of the SPM on its host robot (spm_pin.mount.combined_urdf).
 """
 
 from __future__ import annotations
@@ -28,11 +30,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Render the URDF, then write it atomically (nothing is written when anything fails)."""
+    from ..config import mount_settings
     from ..errors import AssemblyError
     from ..kinematics import assembles_somewhere
+    from ..mount import combined_urdf
     from ..urdf import urdf_string
 
-    design, _cfg = design_and_config(args)
+    design, cfg = design_and_config(args)
+    mount = mount_settings(cfg)
     if not assembles_somewhere(design):
         d = design.degrees
         gamma = f", gamma = {d['gamma']:g} deg" if "gamma" in d else ""
@@ -40,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
             f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg{gamma} cannot be "
             "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
         )
-    text = urdf_string(design)
+    text = urdf_string(design) if mount is None else combined_urdf(design, mount)
     if args.output in (None, "-"):
         sys.stdout.write(text)
         sys.stdout.flush()

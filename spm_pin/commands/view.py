@@ -43,11 +43,14 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Start meshcat, load the scene, play the motion until Ctrl-C; the server is terminated on exit."""
+    from ..config import mount_settings
+    from ..mount import scene_urdf
     from ..viz import build_scene, load_visual_model, meshcat_server, motion_frames, play_loop
 
     design, cfg = design_and_config(args)
+    mount = mount_settings(cfg)  # [mount]: the SPM on its host robot, the host at its nominal configuration
     trajectory, slowdown = scenario_of(design, cfg, args)
-    vm = load_visual_model(design)
+    vm = load_visual_model(design) if mount is None else load_visual_model(design, *scene_urdf(design, mount))
     frames = motion_frames(vm, trajectory.t, trajectory.Q, trajectory.theta_in, fps=args.fps, slowdown=slowdown)
     previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
     try:

@@ -10,7 +10,15 @@ from typing import Any
 
 from ..dynamics import PROFILES, PointToPointMotion, SimulationSettings
 from ..errors import ConfigError
-from ..evaluate import CONSTRAINT_NAMES, GCI_MEASURES, ConstraintSettings, EvaluationSettings, WorkspaceSettings
+from ..evaluate import (
+    CONSTRAINT_NAMES,
+    DEFAULT_ACTIVE,
+    GCI_MEASURES,
+    PAIR_CLASSES,
+    ConstraintSettings,
+    EvaluationSettings,
+    WorkspaceSettings,
+)
 from ..stiffness import MOMENT_SETS, StiffnessSettings
 from .toml import check_keys, get_float, get_int, get_str, get_vector
 
@@ -38,6 +46,8 @@ CONSTRAINT_KEYS = (
     "external_moment",
     "trajectory_samples",
     "trajectories",
+    "min_clearance",
+    "clearance_pairs",
     "active",
 )
 STIFFNESS_KEYS = ("E", "G", "actuator_stiffness", "moment_box", "moment_set", "max_translation", "max_rotation")
@@ -69,9 +79,10 @@ def workspace_settings(table: Mapping[str, Any], where: str = "workspace") -> Wo
 
 
 def constraint_settings(table: Mapping[str, Any], where: str = "constraints") -> ConstraintSettings:
-    """Parse [constraints]; unknown keys and out-of-range values raise :class:`ConfigError`."""
+    """Parse [constraints]; unknown keys and out-of-range values raise :class:`ConfigError`. ``active``
+    defaults to g1-g7 (g8, the clearance, is active only when listed)."""
     check_keys(table, CONSTRAINT_KEYS, where)
-    active_raw = table.get("active", list(CONSTRAINT_NAMES))
+    active_raw = table.get("active", list(DEFAULT_ACTIVE))
     if not isinstance(active_raw, list) or not all(isinstance(x, str) for x in active_raw):
         raise ConfigError(f"{where}.active", f"must be a list of constraint names, got {active_raw!r}")
     for name in active_raw:
@@ -87,8 +98,25 @@ def constraint_settings(table: Mapping[str, Any], where: str = "constraints") ->
         external_moment=get_vector(table, "external_moment", where, 3, (5.0, 5.0, 5.0)),  # type: ignore[arg-type]
         trajectory_samples=get_int(table, "trajectory_samples", where, 200, lo=2, hi=100_000),
         trajectories=_trajectories(table, where),
+        min_clearance=get_float(table, "min_clearance", where, 0.002, lo=0.0, lo_open=True),
+        clearance_pairs=_clearance_pairs(table, where),
         active=tuple(n for n in CONSTRAINT_NAMES if n in active_raw),
     )
+
+
+def _clearance_pairs(table: Mapping[str, Any], where: str) -> tuple[str, ...]:
+    """``clearance_pairs``: a non-empty list of the pair classes of g8 (default all of PAIR_CLASSES)."""
+    raw = table.get("clearance_pairs", list(PAIR_CLASSES))
+    if (
+        not isinstance(raw, list)
+        or not raw
+        or any(not isinstance(x, str) or x not in PAIR_CLASSES for x in raw)
+        or len(set(raw)) != len(raw)
+    ):
+        raise ConfigError(
+            f"{where}.clearance_pairs", f"must list some of {', '.join(map(repr, PAIR_CLASSES))} once each, got {raw!r}"
+        )
+    return tuple(c for c in PAIR_CLASSES if c in raw)
 
 
 def _trajectories(table: Mapping[str, Any], where: str) -> tuple[int, ...]:

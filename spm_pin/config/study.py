@@ -282,7 +282,7 @@ class StudyConfig:
             design_tab["gamma"] = 0.5 * (bounds.lower[5] + bounds.upper[5])
         template = design_from_table({**_MIDPOINT, **design_tab}, cfg.get("mass"), cfg.get("stiffness"))
         evaluation = evaluation_settings(cfg, coaxial=template.is_coaxial)  # no g2 without a guide
-        for unused in ("simulation", "trajectories", "paper"):
+        for unused in ("simulation", "trajectories", "paper", "mount"):
             if unused in cfg:
                 raise ConfigError(unused, "is not used by a study; remove the section")
         return cls(

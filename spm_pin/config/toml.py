@@ -31,6 +31,7 @@ TOP_LEVEL_SECTIONS = (
     "outputs",
     "visualization",
     "paper",
+    "mount",
 )
 
 

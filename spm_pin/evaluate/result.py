@@ -1,4 +1,4 @@
-"""The result of one design evaluation: objectives, constraints (<= 0 feasible) and diagnostics."""
+"""The result of one design evaluation: objectives, constraints g1-g8 (<= 0 feasible) and diagnostics."""
 
 from __future__ import annotations
 
@@ -26,7 +26,8 @@ Array = NDArray[np.float64]
 log = logging.getLogger(__name__)
 
 
-#: value of g4..g7 for a design that cannot reach the whole workspace (g3 > 0)
+#: value of g4..g8 for a design that cannot reach the whole workspace (g3 > 0), and of g8 for one that
+#: violates another active constraint (its clearance is not computed)
 UNREACHABLE_PENALTY = 1.0
 
 
@@ -34,7 +35,7 @@ UNREACHABLE_PENALTY = 1.0
 VIOLATION_CAP = 1.0e6
 
 
-#: what the optimizer sees for g4..g7 of a design that cannot reach the workspace (twice the largest
+#: what the optimizer sees for g4..g8 of a design that cannot reach the workspace (twice the largest
 #: compressed violation, log(1 + VIOLATION_CAP)): see :meth:`Evaluation.active_constraint_vector`
 UNASSEMBLABLE_RANK = 2.0 * math.log1p(VIOLATION_CAP)
 
@@ -60,6 +61,13 @@ class Diagnostics:
         max_torque_Nm: max tau_a over both trajectories, on ``max_torque_trajectory`` (1 or 2),
             ``max_torque_leg`` (1-3), at ``max_torque_time_s``; ``max_torque_per_trajectory_Nm`` (trajectories
             1 and 2 of Eq. 30; ``None`` for one not among ``constraints.trajectories``).
+        clearance_m: g8's smallest clearance [m] between bodies that do not touch by design (coal's signed
+            distance, < 0 a penetration depth) over the grid and the Eq. 30 trajectories, clipped to
+            +-``CLEARANCE_WINDOW`` min_clearance; ``clearance_clipped`` ``"above"`` (no pair comes that close)
+            or ``"below"`` (a penetration deeper than that, at the site given), ``None`` when exact; where:
+            ``clearance_bodies`` and ``clearance_shapes`` (links and shapes), ``clearance_class`` (``"legs"``,
+            ``"platform"``, ``"base"``), ``at_clearance_deg`` (the orientation), ``clearance_trajectory``
+            (1 or 2 on an Eq. 30 trajectory, ``None`` on the grid) and ``clearance_time_s``.
         Fields of constraints that were not computed are ``None``.
     """
 
@@ -87,6 +95,14 @@ class Diagnostics:
     max_torque_per_trajectory_Nm: tuple[float | None, float | None] | None = None
     note: str | None = None
     R_sin_gamma_m: float | None = None
+    clearance_m: float | None = None
+    clearance_clipped: str | None = None
+    clearance_bodies: tuple[str, str] | None = None
+    clearance_shapes: tuple[str, str] | None = None
+    clearance_class: str | None = None
+    at_clearance_deg: tuple[float, float, float] | None = None
+    clearance_trajectory: int | None = None
+    clearance_time_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -97,7 +113,7 @@ class Evaluation:
         variables: (alpha1, alpha2, beta [deg], a, R [m]), and gamma [deg] for a general SPM.
         mass: f1 = m_spm [kg].
         mgci: f2 = 1 - GCI.
-        constraints: g1..g7 (``None`` = not computed: inactive).
+        constraints: g1..g8 (``None`` = not computed: inactive).
         active: the constraints that count towards feasibility.
         diagnostics: see :class:`Diagnostics`.
     """
@@ -116,7 +132,7 @@ class Evaluation:
 
     @property
     def constraint_values(self) -> dict[str, float | None]:
-        """{"g1": ..., ..., "g7": ...}."""
+        """{"g1": ..., ..., "g8": ...}."""
         return dict(zip(CONSTRAINT_NAMES, self.constraints, strict=True))
 
     @property
@@ -137,7 +153,7 @@ class Evaluation:
         design with one huge violation (a deflection 5000 times the limit) rank below one that cannot even be
         assembled. The optimizer therefore sees each positive violation compressed, log(1 + g) (the order of
         each constraint is kept, and no single one swamps the others), and, for a design that cannot reach the
-        workspace (g3 > 0), g4..g7 at :data:`UNASSEMBLABLE_RANK`, above any compressed violation of an
+        workspace (g3 > 0), g4..g8 at :data:`UNASSEMBLABLE_RANK`, above any compressed violation of an
         assemblable design: every assemblable design ranks before every unassemblable one, and among the
         latter g3 (continuous) leads the search back. Feasibility (all <= 0) is unchanged.
         """
@@ -146,7 +162,7 @@ class Evaluation:
         out = []
         for n in self.active:
             g = float(vals[n])  # type: ignore[arg-type]
-            if unreachable and n in ("g4", "g5", "g6", "g7"):
+            if unreachable and n in ("g4", "g5", "g6", "g7", "g8"):
                 out.append(UNASSEMBLABLE_RANK)
             else:
                 out.append(math.log1p(g) if g > 0.0 else g)

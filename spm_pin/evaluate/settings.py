@@ -1,4 +1,4 @@
-"""Settings of a design evaluation: the workspace grid (Eq. 22) and the constraints g1-g7 (Eq. 31)."""
+"""Settings of a design evaluation: the workspace grid (Eq. 22) and the constraints g1-g7 (Eq. 31) and g8."""
 
 from __future__ import annotations
 
@@ -8,11 +8,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..collisions import PAIR_CLASSES
 from ..kinematics.orientation import workspace_grid
 from ..stiffness.settings import StiffnessSettings
 
 __all__ = [
     "CONSTRAINT_NAMES",
+    "DEFAULT_ACTIVE",
+    "PAIR_CLASSES",
+    "CLEARANCE_WINDOW",
     "VARIABLE_NAMES",
     "variable_names",
     "GCI_MEASURES",
@@ -24,8 +28,17 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-#: constraint names of Eq. 31
-CONSTRAINT_NAMES: tuple[str, ...] = ("g1", "g2", "g3", "g4", "g5", "g6", "g7")
+#: constraint names: g1-g7 of Eq. 31, and g8, the clearance between links (not in the paper)
+CONSTRAINT_NAMES: tuple[str, ...] = ("g1", "g2", "g3", "g4", "g5", "g6", "g7", "g8")
+
+
+#: the constraints active by default: the paper's g1-g7 (g8 only when ``[constraints] active`` lists it)
+DEFAULT_ACTIVE: tuple[str, ...] = CONSTRAINT_NAMES[:7]
+
+
+#: g8 resolves the clearance within +-CLEARANCE_WINDOW min_clearance (g8 in [1 - w, 1 + w]); beyond, the
+#: clearance is clipped (the constraint is far from binding either way, and the search stops there)
+CLEARANCE_WINDOW = 5.0
 
 
 #: design variables of Eq. 19, in the order of the optimizer (files: degrees, metres)
@@ -69,7 +82,7 @@ class WorkspaceSettings:
 
 @dataclass(frozen=True)
 class ConstraintSettings:
-    """Parameters of the constraints g1-g7 ([constraints]; paper Secs. 4.3, 5.2).
+    """Parameters of the constraints g1-g7 ([constraints]; paper Secs. 4.3, 5.2) and g8.
 
     Attributes:
         R0: g1 lower bound [m] of R sin(alpha1) (coaxial) or R sin(gamma) (general) (0.120).
@@ -78,8 +91,11 @@ class ConstraintSettings:
         T_max: g7 maximum continuous actuator torque [N m] (15).
         external_moment: g7 moment on the platform along Eq. 30, base frame [N m] ((5, 5, 5)).
         trajectory_samples: time samples per Eq. 30 trajectory over [0, 2 pi] s (>= 200 for the paper).
-        trajectories: the Eq. 30 trajectories of g7 (default both: (1, 2)).
-        active: the constraints that count towards feasibility (default all seven).
+        trajectories: the Eq. 30 trajectories of g7 and g8 (default both: (1, 2)).
+        min_clearance: g8 smallest clearance [m] between bodies that do not touch by design (0.002 m).
+        clearance_pairs: the classes of pairs of g8 (:data:`spm_pin.collisions.PAIR_CLASSES`: ``"legs"``,
+            ``"platform"``, ``"base"``; default all three).
+        active: the constraints that count towards feasibility (default g1-g7, :data:`DEFAULT_ACTIVE`).
     """
 
     R0: float = 0.120
@@ -89,7 +105,15 @@ class ConstraintSettings:
     external_moment: tuple[float, float, float] = (5.0, 5.0, 5.0)
     trajectory_samples: int = 200
     trajectories: tuple[int, ...] = (1, 2)
-    active: tuple[str, ...] = CONSTRAINT_NAMES
+    min_clearance: float = 0.002
+    clearance_pairs: tuple[str, ...] = PAIR_CLASSES
+    active: tuple[str, ...] = DEFAULT_ACTIVE
+
+    def __post_init__(self) -> None:
+        if not self.min_clearance > 0.0:
+            raise ValueError(f"min_clearance must be > 0, got {self.min_clearance!r}")
+        if not self.clearance_pairs or any(c not in PAIR_CLASSES for c in self.clearance_pairs):
+            raise ValueError(f"clearance_pairs must list some of {PAIR_CLASSES}, got {self.clearance_pairs!r}")
 
 
 @dataclass(frozen=True)

@@ -5,12 +5,14 @@ from __future__ import annotations
 from . import forward as _forward
 from . import ik as _ik
 from . import jacobians as _jacobians
+from . import legs as _legs
 from . import orientation as _orientation
 from . import rates as _rates
 from . import tracking as _tracking
 from .forward import *
 from .ik import *
 from .jacobians import *
+from .legs import *
 from .orientation import *
 from .rates import *
 from .tracking import *
@@ -20,6 +22,7 @@ __all__ = [
     *_ik.__all__,
     *_jacobians.__all__,
     *_rates.__all__,
+    *_legs.__all__,
     *_forward.__all__,
     *_tracking.__all__,
 ]

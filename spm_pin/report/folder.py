@@ -78,7 +78,8 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
     rows = history[_pareto_indices(history, X)]
     columns = history_columns(names)
     c0 = columns.index("g1")
-    pareto_rows = [[*x, *f, *row[c0 : c0 + 7], bool(row[-1])] for x, f, row in zip(X, F, rows, strict=True)]
+    nc = len(CONSTRAINT_NAMES)
+    pareto_rows = [[*x, *f, *row[c0 : c0 + nc], bool(row[-1])] for x, f, row in zip(X, F, rows, strict=True)]
     atomic_write_text(out / "pareto.csv", csv_text(pareto_columns(len(names)), pareto_rows))
     if config.outputs.history:
         hist_rows = [[int(r[0]), int(r[1]), *r[2:-1], bool(r[-1])] for r in history]

@@ -1,4 +1,4 @@
-"""The multiobjective design study: search, evaluation backends, checkpoints, the loop, front analysis."""
+"""The multiobjective design study: search, backends, checkpoints, the loop, progress, front analysis."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from . import front as _front
 from . import loop as _loop
 from . import operators as _operators
 from . import problem as _problem
+from . import progress as _progress
 from . import search as _search
 from .backends import *
 from .checkpoint import *
@@ -15,6 +16,7 @@ from .front import *
 from .loop import *
 from .operators import *
 from .problem import *
+from .progress import *
 from .search import *
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     *_search.__all__,
     *_backends.__all__,
     *_checkpoint.__all__,
+    *_progress.__all__,
     *_loop.__all__,
     *_front.__all__,
 ]

@@ -1,4 +1,11 @@
-"""Where a generation's designs are evaluated: in this process, in a local process pool, or on Dask."""
+"""Where a generation's designs are evaluated: in this process, in a local process pool, or on Dask.
+
+Local workers die with the study, however it ends (SIGKILL included): each holds the read end of a pipe whose
+only write end is the study's, and exits as soon as that pipe reaches end-of-file, which the kernel makes
+happen when the study process is gone. (Python's forkserver, which starts the workers, exits once the study
+and every worker have.) On Dask, each task carries its inputs (about 1 kB): a worker that dies costs only the
+tasks it held, which the scheduler runs again elsewhere, and the evaluations are deterministic.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +14,10 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
+from multiprocessing.connection import Connection
 from typing import Any, Protocol
 
 import numpy as np
@@ -21,6 +30,7 @@ from ..evaluate.result import Evaluation
 from ..evaluate.settings import EvaluationSettings
 
 __all__ = [
+    "BackendError",
     "evaluator_for",
     "evaluate_many",
     "Backend",
@@ -30,6 +40,11 @@ __all__ = [
     "make_backend",
     "default_workers",
 ]
+
+
+class BackendError(SpmError):
+    """The evaluations of a generation could not be completed (a lost Dask cluster, workers killed again and
+    again); the last checkpoint stays valid."""
 
 
 _CACHE: dict[Any, Evaluator] = {}
@@ -83,9 +98,21 @@ class SerialBackend:
 _WORKER_ARGS: tuple[EvaluationSettings, Design] | None = None
 
 
-def _init_worker(settings: EvaluationSettings, template: Design) -> None:
+def _exit_at_end_of_file(lifeline: Connection) -> None:
+    """(a worker's daemon thread) Block on the lifeline; once the study's end is closed, exit at once."""
+    try:
+        while True:
+            lifeline.recv_bytes()  # the study never sends: this returns only at end-of-file
+    except (EOFError, OSError):
+        pass
+    os._exit(1)
+
+
+def _init_worker(settings: EvaluationSettings, template: Design, lifeline: Connection | None = None) -> None:
     global _WORKER_ARGS
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is handled by the parent only
+    if lifeline is not None:
+        threading.Thread(target=_exit_at_end_of_file, args=(lifeline,), name="spm-pin-lifeline", daemon=True).start()
     _WORKER_ARGS = (settings, template)
     evaluator_for(settings, template)
 
@@ -96,7 +123,11 @@ def _worker_chunk(xs: list[tuple[float, ...]]) -> list[Evaluation]:
 
 
 class ProcessBackend:
-    """A pool of ``n`` local processes; batches are split into contiguous chunks, results kept in order."""
+    """A pool of ``n`` local processes; batches are split into contiguous chunks, results kept in order.
+
+    The workers exit when this process ends, whatever ends it (see the module's docstring): ``lifeline`` is
+    the write end of their pipe, held open until :meth:`close` has shut the pool down.
+    """
 
     def __init__(self, settings: EvaluationSettings, template: Design, n: int) -> None:
         ctx = multiprocessing.get_context("forkserver" if sys.platform != "win32" else "spawn")
@@ -104,9 +135,13 @@ class ProcessBackend:
             ctx.set_forkserver_preload(["spm_pin.study"])
         self.n = n
         self.description = f"{n} local processes"
+        # (not inherited by programs this process starts: the pipe's descriptors are close-on-exec, and the
+        # workers get only the read end)
+        reader, self.lifeline = ctx.Pipe(duplex=False)
         self._pool = ProcessPoolExecutor(
-            max_workers=n, mp_context=ctx, initializer=_init_worker, initargs=(settings, template)
+            max_workers=n, mp_context=ctx, initializer=_init_worker, initargs=(settings, template, reader)
         )
+        self._reader = reader  # passed to each worker as it starts (the pool starts them on demand)
 
     def map(self, xs: np.ndarray) -> list[Evaluation]:
         """Evaluate the rows of ``xs`` on the pool, in order."""
@@ -119,8 +154,16 @@ class ProcessBackend:
         return out
 
     def close(self) -> None:
-        """Shut the pool down (pending work is cancelled)."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        """Shut the pool down (pending work is cancelled), then close the lifeline."""
+        try:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            self.lifeline.close()
+            self._reader.close()
+
+    def worker_pids(self) -> list[int]:
+        """The process ids of the workers started so far."""
+        return sorted(int(pid) for pid in getattr(self._pool, "_processes", {}) or {})
 
 
 class DaskBackend:
@@ -133,22 +176,38 @@ class DaskBackend:
             self._client = Client(address, timeout=20)
         except (OSError, TimeoutError) as err:
             raise SpmError(f"cannot connect to the Dask scheduler at {address}: {err}") from None
-        self._args = self._client.scatter((settings, template), broadcast=True)
+        # not scattered: data held by workers dies with them, a task's own inputs are rescheduled with it
+        self._args = (settings, template)
+        self.address = address
         self.description = f"Dask scheduler {address}"
 
     def map(self, xs: np.ndarray) -> list[Evaluation]:
-        """Evaluate the rows of ``xs`` on the cluster; results gathered in order."""
+        """Evaluate the rows of ``xs`` on the cluster; results gathered in order.
+
+        The tasks of a worker that dies are run again by the scheduler on the others (up to its
+        ``allowed-failures`` for one task); raises :class:`BackendError` if the evaluations cannot complete.
+        """
+        from concurrent.futures import CancelledError
+
+        from distributed.scheduler import KilledWorker
+
         rows = [tuple(map(float, x)) for x in xs]
-        futures = self._client.map(_dask_task, [self._args] * len(rows), rows, pure=False)
-        return list(self._client.gather(futures))
+        try:
+            futures = self._client.map(_dask_task, rows, inputs=self._args, pure=False)
+            return list(self._client.gather(futures))
+        except (KilledWorker, CancelledError, OSError, TimeoutError) as err:  # OSError: a closed connection
+            text = str(err).splitlines()[0] if str(err) else ""
+            raise BackendError(
+                f"the evaluations on the Dask scheduler at {self.address} failed ({type(err).__name__}: {text})"
+            ) from None
 
     def close(self) -> None:
         """Disconnect from the scheduler (the cluster keeps running)."""
         self._client.close()
 
 
-def _dask_task(args: tuple[EvaluationSettings, Design], x: tuple[float, ...]) -> Evaluation:
-    return _evaluate_one(args[0], args[1], x)
+def _dask_task(x: tuple[float, ...], inputs: tuple[EvaluationSettings, Design]) -> Evaluation:
+    return _evaluate_one(inputs[0], inputs[1], x)
 
 
 def make_backend(settings: EvaluationSettings, template: Design, parallel: ParallelSettings) -> Backend:

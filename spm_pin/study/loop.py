@@ -16,7 +16,7 @@ from ..config.study import StudyConfig
 from ..errors import SpmError
 from ..evaluate.result import Evaluation
 from ..evaluate.settings import VARIABLE_NAMES
-from .backends import Backend
+from .backends import Backend, BackendError
 from .checkpoint import HISTORY_COLUMNS, StudyState, write_checkpoint
 
 __all__ = ["front_objectives", "StudyInterrupted", "hypervolume", "ProgressFn", "run_generations"]
@@ -77,7 +77,8 @@ def run_generations(
     """Advance ``state`` to the last generation, writing the checkpoint after every generation.
 
     Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint stays valid) or
-    once ``stop_after`` generations are complete.
+    once ``stop_after`` generations are complete, and :class:`SpmError` (saying how to resume) if the
+    backend cannot complete a generation's evaluations.
     """
     algorithm = state.algorithm
     pymoo_eval = PymooEvaluator()
@@ -95,7 +96,13 @@ def run_generations(
                     progress(state, state.wall_time)
                 break
             X = np.asarray(pop.get("X"), dtype=float)
-            evals = backend.map(X)
+            try:
+                evals = backend.map(X)
+            except BackendError as err:
+                raise SpmError(
+                    f"{err}; the checkpoint of generation {state.generation} is kept: resume with: "
+                    f"spm-pin study resume {out}"
+                ) from None
             F = np.array([[e.mass, e.mgci] for e in evals], dtype=float)
             G = np.array([e.active_constraint_vector() for e in evals], dtype=float).reshape(len(evals), -1)
             pymoo_eval.eval(StaticProblem(algorithm.problem, F=F, G=G), pop)

@@ -59,8 +59,9 @@ class FamilySplitSearch:
     families are searched apart: docs/model.md, 'Search'.
 
     Offers what the study uses of a pymoo algorithm (``setup``, ``has_next``, ``ask``, ``tell``, ``pop``,
-    ``opt``, ``problem``) and pickles with its sub-algorithms and their random generators. Seeds of the k
-    sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)``.
+    ``opt``, ``problem``). Its state (the sub-algorithms' populations, counters and random generators, which
+    have ended) is saved as data by :mod:`spm_pin.study.checkpoint`, which rebuilds it from the config. Seeds
+    of the k sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)``.
     """
 
     def __init__(self, settings: AlgorithmSettings) -> None:

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import meshcat
+import numpy as np
 import pinocchio as pin
 
 from .. import render
@@ -20,6 +22,9 @@ from .recorder import SceneRecorder
 from .scene import SpmScene, VisualModel, build_scene, load_visual_model
 
 __all__ = ["RecordResult", "recording_html", "record_design"]
+
+#: from this many frames on, rendering them shows its progress (when a ``log`` is given)
+PROGRESS_FRAMES = 10
 
 
 @dataclass
@@ -92,6 +97,7 @@ def record_design(
     title: str | None = None,
     window_size: tuple[int, int] = (960, 720),
     log: Callable[[str], None] | None = None,
+    vm: VisualModel | None = None,
 ) -> RecordResult:
     """Record a design moving along a trajectory to a self-contained HTML animation (atomic write).
 
@@ -109,7 +115,10 @@ def record_design(
         show_axes: draw the joint axes.
         title: the HTML page title.
         window_size: browser window (width, height) [px] for the pictures.
-        log: called with progress messages.
+        log: called with progress messages. With a log, rendering ``frames_dir`` (one browser run per
+            frame, about 1 s each) of at least :data:`PROGRESS_FRAMES` frames shows a bar updated in place
+            when standard error is a terminal, else logs a line every ~10 % of the frames.
+        vm: the loaded model (default :func:`load_visual_model` of the design; e.g. the SPM on a host).
 
     Raises:
         SpmError: unreachable motion, open loop, or a missing/failed browser when pictures are asked for.
@@ -120,7 +129,7 @@ def record_design(
         th = rest[0] if rest else None
     else:
         t, Q, th = trajectory.t, trajectory.Q, getattr(trajectory, "theta_in", None)
-    vm = load_visual_model(design)
+    vm = load_visual_model(design) if vm is None else vm
     frames = motion_frames(vm, t, Q, th, fps=fps, duration=duration, slowdown=slowdown)
     page, _scene = recording_html(design, frames, vm=vm, show_axes=show_axes, title=title or "spm_pin recording")
     out_html = Path(out_html)
@@ -138,11 +147,44 @@ def record_design(
                 log(f"poster at t = {when:.2f} s: {result.png}")
         if frames_dir is not None:
             result.frames_dir = Path(frames_dir)
-            result.frame_files = render.render_frames(
-                out_html, frames_dir, frames.playback_times, window_size=window_size, log=log
-            )
+            result.frame_files = _render_frames(out_html, Path(frames_dir), frames.playback_times, window_size, log)
     except BaseException:
         out_html.unlink(missing_ok=True)  # no half-done recording: the pictures asked for failed
         raise
     result.render_seconds = time.perf_counter() - start
     return result
+
+
+def _render_frames(
+    page: Path,
+    folder: Path,
+    times: Sequence[float] | np.ndarray,
+    window_size: tuple[int, int],
+    log: Callable[[str], None] | None,
+) -> list[Path]:
+    """:func:`spm_pin.render.render_frames`, one frame after the other with its progress shown (a bar on a
+    terminal, else a log line every ~10 %) when there are many frames and a ``log``."""
+    n = len(times)
+    if log is None or n < PROGRESS_FRAMES:
+        return render.render_frames(page, folder, times, window_size=window_size, log=log)
+    render.find_browser()
+    folder.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    every = max(1, math.ceil(n / 10))
+    bar: Any = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, unit="frame", desc="rendering", file=sys.stderr, dynamic_ncols=True, mininterval=0.0)
+    files: list[Path] = []
+    try:
+        for k, t in enumerate(times):
+            files.append(render.render_at(page, folder / f"frame_{k:05d}.png", float(t), window_size))
+            if bar is not None:
+                bar.update(1)
+            elif (k + 1) % every == 0 or k + 1 == n:
+                log(f"rendered {k + 1}/{n} frames ({time.perf_counter() - start:.1f} s)")
+    finally:
+        if bar is not None:
+            bar.close()
+    return files

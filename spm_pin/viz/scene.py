@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -76,14 +76,26 @@ class VisualModel:
     spm: SpmModel
 
 
-def load_visual_model(design: Design, urdf: str | None = None) -> VisualModel:
-    """Load the design's URDF (default :func:`spm_pin.urdf.urdf_string`) with its visual geometry."""
+def load_visual_model(design: Design, urdf: str | None = None, fixed: Mapping[str, float] | None = None) -> VisualModel:
+    """Load the design's URDF (default :func:`spm_pin.urdf.urdf_string`) with its visual geometry.
+
+    A URDF with other joints than the SPM's nine (the SPM on a host robot, :func:`spm_pin.mount.scene_urdf`)
+    is reduced to the SPM's joints: the others are locked at ``fixed`` (joint name -> value [rad], default 0)
+    and their links become fixed scenery.
+    """
     if urdf is None:
         from ..urdf import urdf_string
 
         urdf = urdf_string(design)
     model = pin.buildModelFromXML(urdf)
     visual_model = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
+    spm_joints = {f"leg{i}_{k}" for i in (1, 2, 3) for k in ("theta", "psi", "xi")}
+    locked = [j for j in range(1, model.njoints) if model.names[j] not in spm_joints]
+    if locked:
+        q_ref = pin.neutral(model)
+        for name, value in (fixed or {}).items():
+            q_ref[model.joints[model.getJointId(name)].idx_q] = value
+        model, visual_model = pin.buildReducedModel(model, visual_model, locked, q_ref)
     for i in (2, 3):
         for frame in (f"closure{i}_stub", f"closure{i}_platform"):
             if not model.existFrame(frame):
@@ -236,7 +248,8 @@ def _add_frame_o(viewer: Any, length: float, radius: float) -> None:
 
 def scene_extent(vm: VisualModel, q: ArrayLike | None = None) -> tuple[Array, float]:
     """Centre [m] and radius [m] of a sphere around every visual's placement at the configurations ``q``
-    ((nq,) or (n, nq); default neutral), the centre on the z axis."""
+    ((nq,) or (n, nq); default neutral), the centre on the z axis (the middle of the scene for an SPM on a
+    host robot)."""
     model = vm.model
     data = model.createData()
     gdata = pin.GeometryData(vm.visual_model)
@@ -250,7 +263,10 @@ def scene_extent(vm: VisualModel, q: ArrayLike | None = None) -> tuple[Array, fl
     if len(pts) == 0:
         return np.zeros(3), vm.design.R
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    centre = np.array([0.0, 0.0, 0.5 * (lo[2] + hi[2])])  # on the axis of the guide
+    if model.existFrame("spm_base"):  # the SPM on a host robot (spm_pin.mount): the middle of the scene
+        centre = 0.5 * (lo + hi)
+    else:
+        centre = np.array([0.0, 0.0, 0.5 * (lo[2] + hi[2])])  # on the axis of the guide
     radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) + 1.5 * vm.design.a
     return centre, radius
 
@@ -324,4 +340,8 @@ def build_scene(
         _add_axes(scene, thin, 1.25 * design.R)
     if show_frame:
         _add_frame_o(viewer, 0.45 * design.R, 1.6 * thin)
+        if vm.model.existFrame("spm_base"):  # the SPM on a host (spm_pin.mount): O is not the world origin
+            data = vm.model.createData()
+            pin.framesForwardKinematics(vm.model, data, pin.neutral(vm.model))
+            viewer[FRAME_O].set_transform(data.oMf[vm.model.getFrameId("spm_base")].homogeneous)
     return scene
