@@ -1,4 +1,4 @@
-"""Evaluation of one design: objectives, constraints g1-g7 and diagnostics (paper Sec. 4)."""
+"""Evaluation of one design: objectives, constraints g1-g7 (paper Sec. 4) and g8, and diagnostics."""
 
 from __future__ import annotations
 

@@ -17,7 +17,8 @@ from ..errors import SpmError
 from ..evaluate.result import Evaluation
 from ..evaluate.settings import VARIABLE_NAMES
 from .backends import Backend, BackendError
-from .checkpoint import HISTORY_COLUMNS, StudyState, write_checkpoint
+from .checkpoint import write_checkpoint
+from .state import HISTORY_COLUMNS, StudyState
 
 __all__ = ["front_objectives", "StudyInterrupted", "hypervolume", "ProgressFn", "run_generations"]
 

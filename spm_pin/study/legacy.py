@@ -1,0 +1,49 @@
+"""The checkpoint of spm_pin 0.1.0: ``checkpoint.pkl``, a pickle of the :class:`StudyState`, read only when
+trusted (``--trust-pickle``: unpickling a file can run any code). Studies resumed from it write the current
+format (:mod:`spm_pin.study.checkpoint`).
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+from ..errors import SpmError
+from .state import StudyState
+
+__all__ = ["LEGACY_CHECKPOINT_NAME", "load_legacy_checkpoint"]
+
+#: the checkpoint of spm_pin 0.1.0: a pickle, loaded only with ``trust_pickle`` (``--trust-pickle``)
+LEGACY_CHECKPOINT_NAME = "checkpoint.pkl"
+
+_LEGACY_VERSION = 1
+
+
+def _legacy_message(path: Path) -> str:
+    return (
+        f"{path} is a pickle from spm_pin 0.1.0: loading it could run code; rerun the study, or pass "
+        "--trust-pickle to `spm-pin study resume` to load it anyway"
+    )
+
+
+def _load_pickle(path: Path) -> StudyState:
+    try:
+        with path.open("rb") as fh:
+            payload = pickle.load(fh)
+    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError, TypeError, ValueError) as err:
+        raise SpmError(f"{path}: cannot read the checkpoint: {err}") from None
+    if not isinstance(payload, dict) or payload.get("version") != _LEGACY_VERSION:
+        raise SpmError(f"{path}: checkpoint of an unknown version")
+    state = payload.get("state")
+    if not isinstance(state, StudyState):
+        raise SpmError(f"{path}: not a study checkpoint")
+    return state
+
+
+def load_legacy_checkpoint(path: Path, trust_pickle: bool = False) -> StudyState:
+    """The state in spm_pin 0.1.0's checkpoint ``path`` (raises :class:`SpmError`, one line, if it cannot be
+    read); unpickled only if ``trust_pickle``, otherwise the error says how to go on."""
+    path = Path(path)
+    if not trust_pickle:
+        raise SpmError(_legacy_message(path))
+    return _load_pickle(path)

@@ -1,0 +1,64 @@
+"""The study's state: what a checkpoint holds (the search, its counters and histories) and a fresh one.
+
+The history's columns are defined here too: one row per evaluated individual, as ``history.csv`` writes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..config.study import StudyConfig
+from ..evaluate import CONSTRAINT_NAMES, VARIABLE_NAMES
+from .problem import SpmProblem
+from .search import make_search
+
+__all__ = ["HISTORY_COLUMNS", "history_columns", "StudyState", "new_state"]
+
+
+def history_columns(names: tuple[str, ...] = VARIABLE_NAMES) -> tuple[str, ...]:
+    """The columns of the history array (and of history.csv) of a study whose variables are ``names``."""
+    return ("generation", "index") + names + ("mass", "mgci") + CONSTRAINT_NAMES + ("feasible",)
+
+
+#: the history's columns for the five variables of Eq. 19
+HISTORY_COLUMNS: tuple[str, ...] = history_columns()
+
+
+@dataclass
+class StudyState:
+    """Everything needed to continue a study (what the checkpoint holds).
+
+    Attributes:
+        config_raw: the config tables as run; algorithm: the search
+        (:class:`spm_pin.study.FamilySplitSearch`, or one pymoo NSGA-II, with their RNGs); generation:
+        completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an uncomputed
+        constraint); hv: hypervolume after each generation; wall_time: seconds spent so far; complete: True
+        once the last generation is done (or the search has ended early: pymoo ends an NSGA-II whose mating
+        yields no new distinct design).
+    """
+
+    config_raw: dict[str, Any]
+    algorithm: Any
+    generation: int = 0
+    history: np.ndarray = field(default_factory=lambda: np.zeros((0, len(HISTORY_COLUMNS))))
+    hv: list[float] = field(default_factory=list)
+    feasible_fraction: list[float] = field(default_factory=list)
+    wall_time: float = 0.0
+    complete: bool = False
+
+    @property
+    def n_evaluations(self) -> int:
+        """Number of evaluated individuals."""
+        return int(self.history.shape[0])
+
+
+def new_state(config: StudyConfig) -> StudyState:
+    """A freshly set-up search (its random state seeded from ``config.seed``)."""
+    problem = SpmProblem(config.bounds, len(config.evaluation.constraints.active))
+    algorithm = make_search(config.algorithm)
+    algorithm.setup(problem, seed=config.seed, termination=("n_gen", config.algorithm.generations), verbose=False)
+    width = len(history_columns(config.bounds.names))
+    return StudyState(config_raw=dict(config.raw), algorithm=algorithm, history=np.zeros((0, width)))
