@@ -658,6 +658,9 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(
     state.algorithm.mating.mutation = old
     for key in ("split_families", "mirror_prob", "beta_face_fraction", "difference_prob"):  # as 0.1 wrote it
         state.config_raw["algorithm"].pop(key, None)
+    from spm_pin.study import HISTORY_COLUMNS
+
+    state.history = np.delete(state.history, HISTORY_COLUMNS.index("g8"), axis=1)  # 0.1.0 had g1-g7 only
     for name in ["checkpoint.json", *(p.name for p in out.glob("checkpoint-*.npz"))]:
         (out / name).unlink()
     with (out / "checkpoint.pkl").open("wb") as fh:  # 0.1.0's checkpoint file

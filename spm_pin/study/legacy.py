@@ -8,7 +8,10 @@ from __future__ import annotations
 import pickle
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import SpmError
+from ..evaluate import CONSTRAINT_NAMES
 from .state import StudyState
 
 __all__ = ["LEGACY_CHECKPOINT_NAME", "load_legacy_checkpoint"]
@@ -46,4 +49,14 @@ def load_legacy_checkpoint(path: Path, trust_pickle: bool = False) -> StudyState
     path = Path(path)
     if not trust_pickle:
         raise SpmError(_legacy_message(path))
-    return _load_pickle(path)
+    return _with_current_columns(_load_pickle(path))
+
+
+def _with_current_columns(state: StudyState) -> StudyState:
+    """0.1.0's history has a column per constraint g1-g7; today's has g8 too (NaN: not computed), before the
+    ``feasible`` column."""
+    h = np.asarray(state.history, dtype=float)
+    n_old = len(CONSTRAINT_NAMES) - 1
+    if h.ndim == 2 and h.shape[1] - (2 + 2 + n_old + 1) in (5, 6):
+        state.history = np.insert(h, h.shape[1] - 1, np.nan, axis=1)
+    return state
