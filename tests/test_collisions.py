@@ -449,3 +449,14 @@ def test_cli_errors(
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
+
+
+def test_state_clearance() -> None:
+    from spm_pin.collisions import state_clearance
+    from spm_pin.errors import UnreachableError
+
+    design = Design.from_degrees(*CLEAR)
+    res, q = state_clearance(design, SMALL.grid(), ("legs",))
+    assert q.shape == (SMALL.grid().shape[0], 9) and res.minimum is not None and res.minimum.pair_class == "legs"
+    with pytest.raises(UnreachableError):
+        state_clearance(Design.from_degrees(45.0, 45.0, 45.0, 0.01, 0.2), SMALL.grid())
