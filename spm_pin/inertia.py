@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .design import BodyMass, Design
+from .errors import ConfigError
 
 __all__ = [
     "STUB_MASS",
@@ -34,6 +35,7 @@ __all__ = [
     "platform_plate",
     "mass_properties",
     "total_mass",
+    "checked_tensor",
 ]
 
 Array = NDArray[Any]
@@ -235,3 +237,17 @@ def mass_properties(design: Design) -> MassProperties:
 def total_mass(design: Design) -> float:
     """m_spm = m_p + 3 m_l + 3 m_s (Eq. 20) [kg]."""
     return mass_properties(design).total
+
+
+def checked_tensor(where: str, inertia: Array) -> Array:
+    """``inertia`` as a finite, symmetric, positive definite (3, 3) tensor [kg m^2] (raises
+    :class:`~spm_pin.errors.ConfigError` naming ``mass.<where>.inertia`` otherwise)."""
+    tensor = np.asarray(inertia, dtype=float)
+    if tensor.shape != (3, 3) or not np.all(np.isfinite(tensor)):
+        raise ConfigError(f"mass.{where}.inertia", "must be a finite 3 x 3 tensor")
+    if not np.allclose(tensor, tensor.T, rtol=1e-12, atol=1e-15):
+        raise ConfigError(f"mass.{where}.inertia", "must be symmetric")
+    eig = np.linalg.eigvalsh(tensor)
+    if eig[0] <= 0.0:
+        raise ConfigError(f"mass.{where}.inertia", f"must be positive definite, principal moments {eig.tolist()}")
+    return tensor

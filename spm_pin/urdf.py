@@ -24,13 +24,11 @@ import xml.dom.minidom
 from collections.abc import Mapping
 from pathlib import Path
 
-import numpy as np
-
 from . import __version__
 from .atomic import atomic_write_text
 from .design import Design
-from .errors import AssemblyError, ConfigError
-from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties
+from .errors import AssemblyError
+from .inertia import STUB_INERTIA, STUB_MASS, BodyInertia, checked_tensor, mass_properties
 
 __all__ = [
     "TEMPLATE_PATH",
@@ -56,14 +54,7 @@ def _num(x: float) -> str:
 
 
 def _tensor_args(prefix: str, body: BodyInertia) -> dict[str, str]:
-    inertia = np.asarray(body.inertia, dtype=float)
-    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
-        raise ConfigError(f"mass.{prefix}.inertia", "must be a finite 3 x 3 tensor")
-    if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=1e-15):
-        raise ConfigError(f"mass.{prefix}.inertia", "must be symmetric")
-    eig = np.linalg.eigvalsh(inertia)
-    if eig[0] <= 0.0:
-        raise ConfigError(f"mass.{prefix}.inertia", f"must be positive definite, principal moments {eig.tolist()}")
+    inertia = checked_tensor(prefix, body.inertia)
     return {f"{prefix}_{key}": _num(inertia[r, c]) for key, r, c in _TENSOR_KEYS}
 
 

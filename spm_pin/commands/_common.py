@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from ..atomic import atomic_write, atomic_write_text
@@ -21,6 +22,7 @@ __all__ = [
     "finite_float",
     "simulation_of",
     "scenario_of",
+    "write_output",
 ]
 
 
@@ -115,3 +117,12 @@ def scenario_of(design: Design, cfg: dict[str, Any], args: argparse.Namespace) -
         slowdown=args.slowdown,
         motion=motion_source(cfg, args.trajectory),
     )
+
+
+def write_output(output: str | None, text: str) -> None:
+    """``text`` to standard output (``output`` None or ``-``) or atomically to the file ``output``."""
+    if output in (None, "-"):
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        atomic_write_text(output, text)

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 
-from ._common import add_design_arguments, add_orientation_argument, atomic_write_text, design_and_config
+from ._common import add_design_arguments, add_orientation_argument, design_and_config, write_output
 
 NAME = "mjcf"
 HELP = "closed-loop MJCF of a design (MuJoCo; also read by Pinocchio's MJCF parser)"
@@ -44,9 +43,5 @@ def run(args: argparse.Namespace) -> int:
         text = mjcf_string(design, [math.radians(x) for x in args.orientation])
     except UnreachableError as err:
         raise AssemblyError(f"cannot assemble the mechanism: {err}; choose another --orientation") from None
-    if args.output in (None, "-"):
-        sys.stdout.write(text)
-        sys.stdout.flush()
-    else:
-        atomic_write_text(args.output, text)
+    write_output(args.output, text)
     return 0

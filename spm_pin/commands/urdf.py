@@ -10,9 +10,8 @@ With a [mount] section the URDF is that of the SPM on its host robot (spm_pin.mo
 from __future__ import annotations
 
 import argparse
-import sys
 
-from ._common import add_design_arguments, atomic_write_text, design_and_config
+from ._common import add_design_arguments, design_and_config, write_output
 
 NAME = "urdf"
 HELP = "URDF of a design (xacro template urdf_templates/spm.urdf.xacro)"
@@ -46,9 +45,5 @@ def run(args: argparse.Namespace) -> int:
             "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
         )
     text = urdf_string(design) if mount is None else combined_urdf(design, mount)
-    if args.output in (None, "-"):
-        sys.stdout.write(text)
-        sys.stdout.flush()
-    else:
-        atomic_write_text(args.output, text)
+    write_output(args.output, text)
     return 0

@@ -8,8 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..design import Design
-from ..errors import ConfigError
-from ..inertia import STUB_INERTIA, STUB_MASS, BodyInertia, mass_properties
+from ..inertia import STUB_INERTIA, STUB_MASS, BodyInertia, checked_tensor, mass_properties
 from ..kinematics import LegGeometry
 from ..kinematics.legs import body_frame
 
@@ -28,14 +27,7 @@ def link_inertial(where: str, body: BodyInertia, R_link_body: Array) -> Inertial
     Raises:
         ConfigError: ``mass.<where>.inertia`` is not a finite, symmetric, positive definite 3 x 3 tensor.
     """
-    inertia = np.asarray(body.inertia, dtype=float)
-    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
-        raise ConfigError(f"mass.{where}.inertia", "must be a finite 3 x 3 tensor")
-    if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=1e-15):
-        raise ConfigError(f"mass.{where}.inertia", "must be symmetric")
-    eig = np.linalg.eigvalsh(inertia)
-    if eig[0] <= 0.0:
-        raise ConfigError(f"mass.{where}.inertia", f"must be positive definite, principal moments {eig.tolist()}")
+    inertia = checked_tensor(where, body.inertia)
     tensor = R_link_body @ inertia @ R_link_body.T
     return body.mass, R_link_body @ np.asarray(body.com, dtype=float), 0.5 * (tensor + tensor.T)
 
