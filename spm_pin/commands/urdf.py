@@ -30,20 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Render the URDF, then write it atomically (nothing is written when anything fails)."""
     from ..config import mount_settings
-    from ..errors import AssemblyError
-    from ..kinematics import assembles_somewhere
+    from ..kinematics import require_assembly
     from ..mount import combined_urdf
     from ..urdf import urdf_string
 
     design, cfg = design_and_config(args)
     mount = mount_settings(cfg)
-    if not assembles_somewhere(design):
-        d = design.degrees
-        gamma = f", gamma = {d['gamma']:g} deg" if "gamma" in d else ""
-        raise AssemblyError(
-            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg{gamma} cannot be "
-            "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
-        )
+    require_assembly(design)
     text = urdf_string(design) if mount is None else combined_urdf(design, mount)
     write_output(args.output, text)
     return 0

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..errors import UnreachableError
+from ..errors import AssemblyError, UnreachableError
 from .orientation import orientation_matrix, workspace_grid
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "guide_azimuths",
     "min_unit_gap",
     "assembles_somewhere",
+    "require_assembly",
     "closure_miss",
 ]
 
@@ -240,3 +241,18 @@ def closure_miss(design: Design, ik: IKResult) -> Array:
     miss = np.maximum(np.maximum(lo - a2, a2 - hi), 0.0)
     miss = np.where(ik.excess > 0.0, np.maximum(miss, 1e-12), 0.0)
     return miss.max(axis=-1)
+
+
+def require_assembly(design: Design) -> None:
+    """Check that the design closes its three legs at some orientation (:func:`assembles_somewhere`).
+
+    Raises:
+        AssemblyError: it closes them at none (tilt 0-180 deg); the message names the design.
+    """
+    if not assembles_somewhere(design):
+        d = design.degrees
+        gamma = f", gamma = {d['gamma']:g} deg" if "gamma" in d else ""
+        raise AssemblyError(
+            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg{gamma} cannot be "
+            "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
+        )

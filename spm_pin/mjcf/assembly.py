@@ -16,13 +16,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..errors import AssemblyError
 from ..inertia import BodyInertia, mass_properties
 from ..kinematics import (
     ETA,
     LegGeometry,
     admissible_velocity_map,
-    assembles_somewhere,
     joint_angles,
     orientation_matrix,
     solve_ik,
@@ -33,7 +31,7 @@ from ..kinematics import (
 from ..kinematics.legs import body_frame
 from .frames import rotation
 
-__all__ = ["GRAVITY", "require_assembly", "assembly_joint_angles", "link_poses", "holding_torques"]
+__all__ = ["GRAVITY", "assembly_joint_angles", "link_poses", "holding_torques"]
 
 Array = NDArray[Any]
 
@@ -41,21 +39,6 @@ Array = NDArray[Any]
 GRAVITY: float = 9.81
 
 _EX, _EZ = (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)
-
-
-def require_assembly(design: Design) -> None:
-    """Check that the design closes its legs at some orientation (the check of ``spm-pin urdf export``).
-
-    Raises:
-        AssemblyError: it closes them at none (tilt 0-180 deg).
-    """
-    if not assembles_somewhere(design):
-        d = design.degrees
-        gamma = f", gamma = {d['gamma']:g} deg" if "gamma" in d else ""
-        raise AssemblyError(
-            f"design (alpha1, alpha2, beta) = ({d['alpha1']:g}, {d['alpha2']:g}, {d['beta']:g}) deg{gamma} cannot be "
-            "assembled: no platform orientation (tilt 0-180 deg) closes all three legs"
-        )
 
 
 def assembly_joint_angles(design: Design, orientation: ArrayLike = (0.0, 0.0, 0.0)) -> Array:

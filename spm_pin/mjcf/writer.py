@@ -52,9 +52,9 @@ from .. import __version__
 from ..atomic import atomic_write_text
 from ..design import Design
 from ..errors import AssemblyError, ConfigError
-from ..kinematics import ETA, LegGeometry
+from ..kinematics import ETA, LegGeometry, require_assembly
 from ..kinematics.legs import proximal_link
-from .assembly import GRAVITY, assembly_joint_angles, holding_torques, require_assembly
+from .assembly import GRAVITY, assembly_joint_angles, holding_torques
 from .frames import quaternion, rotation
 from .inertials import Inertial, body_inertials
 from .shapes import MATERIALS, Shape, TemplateGeometry, body_shapes
