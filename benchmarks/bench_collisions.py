@@ -20,6 +20,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from bench_evaluate import median_ms
 
 from spm_pin.collisions import CollisionModel, collision_model
 from spm_pin.config import StudyConfig
@@ -41,15 +42,6 @@ FRONT = [
     (131.7497, 74.9907, 75.7076, 0.01417, 0.16152),
     (132.7689, 75.3872, 76.3650, 0.01414, 0.16440),
 ]
-
-
-def _median_ms(fn, repeat: int) -> float:
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(ts)
 
 
 def _per_design(ev: Evaluator, designs: list, repeat: int) -> tuple[float, int]:
@@ -75,9 +67,9 @@ def main() -> None:
     cm = CollisionModel(d0)
     t_build = 1e3 * (time.perf_counter() - t)
     d1 = Design.from_degrees(*FRONT[4])
-    t_update = _median_ms(lambda: cm.update(d1 if cm.design == d0 else d0), 20)
+    t_update = median_ms(lambda: cm.update(d1 if cm.design == d0 else d0), 20)
     q = np.zeros(cm.spm.model.nq)
-    t_one = _median_ms(lambda: cm.distances(q), 20)
+    t_one = median_ms(lambda: cm.distances(q), 20)
     print(f"collision model: {len(cm.shapes)} shapes, {len(cm.pairs)} measured pairs (coaxial)")
     print(f"  build from the URDF (xacro)        {t_build:8.1f} ms")
     print(f"  update in place (a new design)     {t_update:8.2f} ms")
@@ -102,7 +94,7 @@ def main() -> None:
             f"{full:7.2f} ms  (g8 computed for {n_lp} of {len(designs)})"
         )
     d = ev_lp.design(FRONT[0])
-    t_rep = _median_ms(lambda: ev_lp.clearance(d, per_pair=True), max(1, rep // 2))
+    t_rep = median_ms(lambda: ev_lp.clearance(d, per_pair=True), max(1, rep // 2))
     print(f"exact report of every body pair (spm-pin collisions), {FRONT[0]}: {t_rep:.0f} ms")
 
     gen = StudyConfig.from_file(ROOT / "studies" / "general-optimization.toml")
@@ -112,7 +104,7 @@ def main() -> None:
     ev_g.evaluate_variables(x_g)  # builds the general model
     g_ms, _ = _per_design(ev_g, [x_g], rep)
     dg = ev_g.design(x_g)
-    t_g = _median_ms(lambda: ev_g.clearance(dg, window=True), rep)
+    t_g = median_ms(lambda: ev_g.clearance(dg, window=True), rep)
     print(
         f"general SPM (studies/general-optimization.toml's settings, every class, 1,440 + 200 configurations): "
         f"g8 alone {t_g:.1f} ms, one evaluation {g_ms:.1f} ms"

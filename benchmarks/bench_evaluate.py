@@ -22,7 +22,8 @@ from spm_pin.paper import TABLE4, TABLE5
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _ms(fn, repeat: int) -> float:
+def median_ms(fn, repeat: int) -> float:
+    """Median wall time [ms] of ``repeat`` calls of ``fn``."""
     ts = []
     for _ in range(repeat):
         t = time.perf_counter()
@@ -61,10 +62,10 @@ def main() -> None:
         print(f"random unreachable designs:      median {1e3 * statistics.median(partial):.2f} ms over {len(partial)}")
     d = ev.design(paper[0])
     print("parts of one evaluation (ID-I, median):")
-    print(f"  kinematics on the classes  {_ms(lambda: ev.kinematic_point_values(d), 50):.3f} ms")
-    print(f"  deflections (g5, g6)       {_ms(lambda: ev.deflections(d), 50):.3f} ms")
+    print(f"  kinematics on the classes  {median_ms(lambda: ev.kinematic_point_values(d), 50):.3f} ms")
+    print(f"  deflections (g5, g6)       {median_ms(lambda: ev.deflections(d), 50):.3f} ms")
     print(
-        f"  torques, both trajectories {_ms(lambda: [trajectory_torques_1thread(d, k, 200, (5, 5, 5)) for k in (1, 2)], 50):.3f} ms"
+        f"  torques, both trajectories {median_ms(lambda: [trajectory_torques_1thread(d, k, 200, (5, 5, 5)) for k in (1, 2)], 50):.3f} ms"
     )
     # a general SPM: no z-symmetry, every one of the 1,440 grid points is computed (g1, g3-g7), under the
     # settings of studies/general-optimization.toml, for a feasible design that study found
