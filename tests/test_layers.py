@@ -18,7 +18,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "spm_pin"
 LAYERS: tuple[frozenset[str], ...] = tuple(
     frozenset(layer)
     for layer in (
-        {"errors", "atomic", "paper"},
+        {"errors", "atomic", "paper", "peaks"},
         {"design"},
         {"kinematics", "inertia"},
         {"urdf", "mjcf"},

@@ -19,6 +19,7 @@ from ..errors import UnreachableError
 from ..kinematics.ik import u_axes, v_axes, w_axes
 from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
 from ..model.closed_loop import SpmModel
+from ..peaks import first_peak
 from .trajectory import Trajectory, eq30_trajectory
 
 __all__ = [
@@ -49,7 +50,8 @@ class TorqueResult:
         tau_external: (n, 3) -J^-T m, the static part of the external moment [N m].
         tau: (n, 3) tau_a = tau_dynamic + tau_external (Eq. 18) [N m].
         tau_a_max: max over samples and legs of |tau_dynamic| + |tau_external| (g7, Eq. 29) [N m].
-        argmax: (sample, leg) of ``tau_a_max``, 0-based.
+        argmax: (sample, leg) of ``tau_a_max``, 0-based: the first within 1e-9 of it
+            (:func:`spm_pin.peaks.first_peak`).
     """
 
     t: Array
@@ -119,7 +121,7 @@ def inverse_dynamics(
 def _torque_result(t: Array, tau_dyn: Array, tau_ext: Array) -> TorqueResult:
     tau = tau_dyn + tau_ext  # Eq. 18
     bound = np.abs(tau_dyn) + np.abs(tau_ext)  # g7: |tau| + |J^-T m| (Sec. 4.3.4)
-    k, leg = np.unravel_index(int(np.argmax(bound)), bound.shape)
+    k, leg = np.unravel_index(first_peak(bound), bound.shape)  # the first sample of a tie (time symmetry)
     return TorqueResult(t, tau_dyn, tau_ext, tau, float(bound[k, leg]), (int(k), int(leg)))
 
 

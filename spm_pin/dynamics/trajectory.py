@@ -17,7 +17,14 @@ from ..kinematics.jacobians import jacobians
 from ..kinematics.orientation import orientation_angles, orientation_matrix, rate_map, rate_map_dot
 from ..kinematics.rates import closure_bias, input_rates, leg_rates_given_inputs
 
-__all__ = ["Trajectory", "eq30_orientation", "eq30_trajectory", "input_driven_trajectory", "trajectory_orientations"]
+__all__ = [
+    "Trajectory",
+    "eq30_orientation",
+    "eq30_motion",
+    "eq30_trajectory",
+    "input_driven_trajectory",
+    "trajectory_orientations",
+]
 
 Array = NDArray[np.float64]
 
@@ -76,6 +83,25 @@ def eq30_orientation(which: int, t: ArrayLike) -> tuple[Array, Array, Array]:
     return ang, rate, acc
 
 
+def eq30_motion(
+    which: int, n_samples: int = 200, t: ArrayLike | None = None
+) -> tuple[Array, Array, Array, Array, Array]:
+    """The platform's side of trajectory ``which`` of Eq. 30, the same for every design: times t (n,) [s]
+    (``n_samples`` over [0, 2 pi] s, both ends included, unless ``t`` is given), angles (n, 3) [rad],
+    Q (n, 3, 3), omega (n, 3) [rad/s] and omega_dot (n, 3) [rad/s^2] in the base frame.
+
+    omega = Phi phi_dot (Eq. 9), omega_dot = Phi phi_ddot + Phi_dot phi_dot.
+    """
+    times = np.linspace(0.0, 2.0 * math.pi, int(n_samples)) if t is None else np.asarray(t, dtype=float)
+    ang, rate, acc = eq30_orientation(which, times)
+    Q = orientation_matrix(ang[:, 0], ang[:, 1], ang[:, 2])
+    Phi = rate_map(ang[:, 0], ang[:, 1])
+    omega = np.einsum("nij,nj->ni", Phi, rate)  # Eq. 9
+    Phi_dot = rate_map_dot(ang[:, 0], ang[:, 1], rate[:, 0], rate[:, 1])
+    omega_dot = np.einsum("nij,nj->ni", Phi, acc) + np.einsum("nij,nj->ni", Phi_dot, rate)
+    return times, ang, Q, omega, omega_dot
+
+
 def eq30_trajectory(design: Design, which: int, n_samples: int = 200, t: ArrayLike | None = None) -> Trajectory:
     """Trajectory ``which`` of Eq. 30 over t in [0, 2 pi] s (``n_samples`` points, both ends included).
 
@@ -85,15 +111,9 @@ def eq30_trajectory(design: Design, which: int, n_samples: int = 200, t: ArrayLi
     Raises:
         UnreachableError: some sample has no real inverse kinematics (the first one is named).
     """
-    times = np.linspace(0.0, 2.0 * math.pi, int(n_samples)) if t is None else np.asarray(t, dtype=float)
-    ang, rate, acc = eq30_orientation(which, times)
-    Q = orientation_matrix(ang[:, 0], ang[:, 1], ang[:, 2])
+    times, ang, Q, omega, omega_dot = eq30_motion(which, n_samples, t)
     ik = inverse_kinematics(design, Q)
     require_reachable(ik, ang)
-    Phi = rate_map(ang[:, 0], ang[:, 1])
-    omega = np.einsum("nij,nj->ni", Phi, rate)  # Eq. 9
-    Phi_dot = rate_map_dot(ang[:, 0], ang[:, 1], rate[:, 0], rate[:, 1])
-    omega_dot = np.einsum("nij,nj->ni", Phi, acc) + np.einsum("nij,nj->ni", Phi_dot, rate)
     theta_dot, theta_ddot = input_rates(ik.v, ik.w, omega, omega_dot, u_axes(design))
     theta_in = np.unwrap(ik.theta_in, axis=0) if len(times) > 1 else ik.theta_in
     return Trajectory(times, ang, Q, omega, omega_dot, theta_in, theta_dot, theta_ddot)

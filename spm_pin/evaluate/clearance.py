@@ -109,7 +109,7 @@ def clearance_report(
     ori_all = np.concatenate([grid, traj])
     which_all = np.concatenate([np.zeros(n_grid, dtype=int), samples.which])
     time_all = np.concatenate([np.full(n_grid, np.nan), samples.time])
-    calls: list[tuple[Array, tuple[str, ...]]] = []
+    calls: list[tuple[NDArray[np.intp], tuple[str, ...]]] = []
     moving = tuple(c for c in classes if c != "base")
     if design.is_coaxial and moving:
         assert red is not None

@@ -17,14 +17,16 @@ from numpy.typing import NDArray
 
 from ..design import Design
 from ..dynamics import trajectory_torques
+from ..dynamics.kernel import TorqueKernel
 from ..dynamics.trajectory import trajectory_orientations
 from ..errors import SpmError
 from ..inertia import total_mass
-from ..kinematics.ik import closure_miss, inverse_kinematics, min_unit_gap, u_axes
+from ..kinematics.ik import IKResult, closure_miss, inverse_kinematics, min_unit_gap, u_axes
 from ..kinematics.jacobians import inverse_condition, kinematic_jacobian
 from ..kinematics.orientation import orientation_matrix
 from ..paper import TABLE5
-from ..stiffness.vjm import cartesian_compliance
+from ..peaks import first_peak
+from ..stiffness.vjm import cartesian_compliance, mechanism_stiffness, solve_spd
 from .clearance import ClearanceReport, TrajectorySamples, clearance_constraint, clearance_report
 from .result import UNREACHABLE_PENALTY, Diagnostics, Evaluation, finite_violation
 from .settings import CONSTRAINT_NAMES, VARIABLE_NAMES, EvaluationSettings
@@ -47,9 +49,19 @@ class Evaluator:
     Cheap to construct (a few ms); keep one per process. ``evaluate_variables`` takes the optimizer's
     vector (alpha1, alpha2, beta [deg], a, R [m]) and applies it to ``template`` (working mode, material and
     mass model).
+
+    ``fast`` (default) shares each inverse kinematics between the constraints that need it and computes g5-g7
+    with the fused kernels (:class:`spm_pin.dynamics.kernel.TorqueKernel`, the component algebra of
+    :meth:`deflections`); ``fast=False`` composes the per-concept functions
+    (:func:`spm_pin.dynamics.trajectory_torques`, :func:`spm_pin.stiffness.cartesian_compliance`), each with
+    its own inverse kinematics. Both give the same outputs within 1e-12 (tests/test_fast_evaluation.py;
+    docs/performance.md, 'The fast evaluation').
     """
 
-    def __init__(self, settings: EvaluationSettings | None = None, template: Design | None = None) -> None:
+    def __init__(
+        self, settings: EvaluationSettings | None = None, template: Design | None = None, *, fast: bool = True
+    ) -> None:
+        self.fast = bool(fast)
         self.settings = settings if settings is not None else EvaluationSettings()
         self.template = template if template is not None else Design.from_degrees(60.0, 90.0, 90.0, 0.01, 0.2)
         self.grid = self.settings.workspace.grid()  # (n, 3) [rad]
@@ -62,8 +74,11 @@ class Evaluator:
             np.repeat(np.array(cs.trajectories, dtype=int), cs.trajectory_samples),
             np.tile(np.linspace(0.0, 2.0 * math.pi, cs.trajectory_samples), len(cs.trajectories)),
         )
-        if "g7" in cs.active or "g8" in cs.active:
-            self._Q_traj: Array | None = orientation_matrix(traj[:, 0], traj[:, 1], traj[:, 2])
+        self._kernel = TorqueKernel(cs.trajectories, cs.trajectory_samples) if fast and "g7" in cs.active else None
+        if self._kernel is not None:
+            self._Q_traj: Array | None = self._kernel.Q  # the same samples (trajectory_orientations)
+        elif "g7" in cs.active or "g8" in cs.active:
+            self._Q_traj = orientation_matrix(traj[:, 0], traj[:, 1], traj[:, 2])
         else:
             self._Q_traj = None
 
@@ -100,14 +115,17 @@ class Evaluator:
     def kinematic_point_values(self, design: Design) -> dict[str, Array]:
         """Per grid point (full grid, expanded from the symmetry classes): ``inverse_condition``,
         ``miss`` (closure miss angle [rad], max over legs, see :func:`closure_miss`) and ``gap`` [rad]."""
-        ic, miss, gap = self._kinematics(design)
+        ic, miss, gap = self._kinematics(design, self._class_ik(design))
         idx = self.reduction(design).class_of_point
         return {"inverse_condition": ic[idx], "miss": miss[idx], "gap": gap[idx]}
 
-    def _kinematics(self, design: Design) -> tuple[Array, Array, Array]:
-        """Per class: 1/kappa, closure miss [rad] and, for a coaxial SPM, the smallest gap on the guide [rad]
-        (+inf for a general SPM, which has no guide)."""
-        ik = inverse_kinematics(design, self.reduction(design).Q_reduced)
+    def _class_ik(self, design: Design) -> IKResult:
+        """The inverse kinematics of the representatives of the grid's symmetry classes."""
+        return inverse_kinematics(design, self.reduction(design).Q_reduced)
+
+    def _kinematics(self, design: Design, ik: IKResult) -> tuple[Array, Array, Array]:
+        """Per class, from the classes' IK: 1/kappa, closure miss [rad] and, for a coaxial SPM, the smallest
+        gap on the guide [rad] (+inf for a general SPM, which has no guide)."""
         ic = inverse_condition(kinematic_jacobian(ik.v, ik.w, u_axes(design)))
         gap = min_unit_gap(ik.theta_in) if design.is_coaxial else np.full(ic.shape, np.inf)
         return ic, closure_miss(design, ik), gap
@@ -119,15 +137,18 @@ class Evaluator:
         deg = np.degrees
         red = self.reduction(design)
         mass = float(total_mass(design))
-        ic, miss, gap = self._kinematics(design)
+        class_ik = self._class_ik(design)  # serves g2-g4 and, in the fast evaluation, g5 and g6
+        ic, miss, gap = self._kinematics(design, class_ik)
         gci = float(np.dot(red.weights, ic))  # Eq. 22
         k_ic = int(np.argmin(ic))
         # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
         k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
         max_miss = float(miss.max())
         traj_miss: float | None = None
+        traj_ik: IKResult | None = None
         if self._Q_traj is not None:
-            traj_miss = float(closure_miss(design, inverse_kinematics(design, self._Q_traj)).max())
+            traj_ik = inverse_kinematics(design, self._Q_traj)  # serves g3 and, in the fast evaluation, g7
+            traj_miss = float(closure_miss(design, traj_ik).max())
         g = dict.fromkeys(CONSTRAINT_NAMES)
         r_sin = design.R * math.sin(design.alpha1)
         # g1 (Eq. 25b): the base's size, the guide's radius R sin(alpha1) when coaxial; for a general SPM
@@ -165,9 +186,12 @@ class Evaluator:
         else:
             g["g4"] = 1.0 - float(ic[k_ic]) / cs.min_inverse_condition
             if "g5" in active or "g6" in active:
-                self._strength(design, g, diag)
+                self._strength(design, g, diag, class_ik if self.fast else None)
             if "g7" in active:
-                self._torques(design, g, diag)
+                if self._kernel is not None and traj_ik is not None:
+                    self._torques_fast(design, g, diag, traj_ik)
+                else:
+                    self._torques(design, g, diag)
             if "g8" in active:
                 # the clearance costs more than g1-g7 together: only for a design that meets them
                 others = [n for n in active if n != "g8" and (g[n] or 0.0) > 0.0]
@@ -191,7 +215,7 @@ class Evaluator:
             Diagnostics(**diag),
         )
 
-    def deflections(self, design: Design) -> tuple[Array, Array, Array, Array]:
+    def deflections(self, design: Design, class_ik: IKResult | None = None) -> tuple[Array, Array, Array, Array]:
         """Worst deflections over the full grid (Eqs. 27, 28), as :func:`spm_pin.stiffness.worst_deflections`.
 
         For a coaxial SPM the compliance K^-1 is computed once per symmetry class and rotated to every grid
@@ -199,7 +223,8 @@ class Evaluator:
         Rz(g) Q and the compliance about O to diag(Rz, Rz) C diag(Rz, Rz)^T, while the moment box stays fixed
         in the base frame; the worst case over the box is then taken at each of the n grid points.
         ``tests/test_evaluate.py`` checks the result against ``worst_deflections`` on the full grid.
-        Call only for a reachable design.
+        Call only for a reachable design. With ``class_ik``, the IK of the classes' representatives, the
+        stiffness is assembled from it (no IK of its own) and the rotation is written out in components.
 
         Returns:
             translation_m (3,), rotation_rad (3,), orientation of the largest translation and of the
@@ -207,22 +232,54 @@ class Evaluator:
         """
         st = self.settings.stiffness
         red = self.reduction(design)
-        C = cartesian_compliance(design, st, red.reduced, check_reachable=False)
-        Cm = C[:, :, 3:][red.class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
-        Rz = red.rot_of_point
-        D = np.empty_like(Cm)
-        D[:, :3] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, :3], Rz, optimize=False)
-        D[:, 3:] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, 3:], Rz, optimize=False)
-        weighted = np.abs(D) * np.asarray(st.moment_box)
-        per_point = weighted.sum(axis=-1) if st.moment_set == "box" else weighted.max(axis=-1)
-        worst = per_point.max(axis=0)
-        k_t = int(np.argmax(per_point[:, :3].max(axis=1)))
-        k_r = int(np.argmax(per_point[:, 3:].max(axis=1)))
+        if class_ik is None:
+            C = cartesian_compliance(design, st, red.reduced, check_reachable=False)
+            Cm = C[:, :, 3:][red.class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
+            Rz = red.rot_of_point
+            D = np.empty_like(Cm)
+            D[:, :3] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, :3], Rz, optimize=False)
+            D[:, 3:] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, 3:], Rz, optimize=False)
+            weighted = np.abs(D) * np.asarray(st.moment_box)
+            per_point = weighted.sum(axis=-1) if st.moment_set == "box" else weighted.max(axis=-1)  # (n, 6)
+            worst = per_point.max(axis=0)
+            t_row, r_row = per_point[:, :3].max(axis=1), per_point[:, 3:].max(axis=1)
+        else:
+            P = self._worst_per_point(design, class_ik)  # (6, n)
+            worst = P.max(axis=1)
+            t_row = np.maximum(np.maximum(P[0], P[1]), P[2])
+            r_row = np.maximum(np.maximum(P[3], P[4]), P[5])
+        k_t = first_peak(t_row)  # the first point of a tie (grid symmetry)
+        k_r = first_peak(r_row)
         return worst[:3], worst[3:], self.grid[k_t], self.grid[k_r]
 
-    def _strength(self, design: Design, g: dict[str, float | None], diag: dict[str, Any]) -> None:
+    def _worst_per_point(self, design: Design, class_ik: IKResult) -> Array:
+        """The worst |deflection| of each component over the moment box at every grid point, (6, n), from the
+        classes' IK: K (Eq. B.1) per class, K^-1 [0; I], then diag(Rz, Rz) C Rz^T to every grid point with
+        c = cos g, s = sin g written out, point-major arrays (numpy's reductions over axes of length 3 cost
+        more than the arithmetic)."""
+        st, red = self.settings.stiffness, self.reduction(design)
+        K = mechanism_stiffness(design, st, class_ik.v, class_ik.w)
+        rhs = np.zeros(K.shape[:-2] + (6, 3))
+        rhs[:, 3:, :] = np.eye(3)
+        Cm = solve_spd(K, rhs)  # (m, 6, 3): K^-1 [0; I] (Eq. 27)
+        n = red.class_of_point.shape[0]
+        M = np.ascontiguousarray(Cm.transpose(1, 2, 0))[:, :, red.class_of_point].reshape(2, 3, 3, n)
+        c, s = red.rot_of_point[:, 0, 0], red.rot_of_point[:, 1, 0]
+        m0, m1, m2 = (float(v) for v in st.moment_box)
+        out = np.empty((2, 3, n))
+        T0, T1, T2 = c * M[:, 0] - s * M[:, 1], s * M[:, 0] + c * M[:, 1], M[:, 2]  # rows of Rz M, (2, 3, n)
+        for r, Tr in enumerate((T0, T1, T2)):  # (Rz M Rz^T)[r, :] and its worst case over the box
+            d0 = np.abs(c * Tr[:, 0] - s * Tr[:, 1]) * m0
+            d1 = np.abs(s * Tr[:, 0] + c * Tr[:, 1]) * m1
+            d2 = np.abs(Tr[:, 2]) * m2
+            out[:, r] = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
+        return out.reshape(6, n)
+
+    def _strength(
+        self, design: Design, g: dict[str, float | None], diag: dict[str, Any], class_ik: IKResult | None
+    ) -> None:
         st = self.settings.stiffness
-        trans, rot, at_t, at_r = self.deflections(design)
+        trans, rot, at_t, at_r = self.deflections(design, class_ik)
         tmax, rmax = float(trans.max()), float(rot.max())
         if "g5" in self.settings.constraints.active:
             g["g5"] = tmax / st.max_translation - 1.0
@@ -262,6 +319,33 @@ class Evaluator:
             max_torque_trajectory=which,
             max_torque_leg=leg,
             max_torque_time_s=time,
+            max_torque_per_trajectory_Nm=(per[0], per[1]),
+        )
+
+    def _torques_fast(
+        self, design: Design, g: dict[str, float | None], diag: dict[str, Any], traj_ik: IKResult
+    ) -> None:
+        """g7 by the fused kernel from the trajectory samples' IK of g3, with the diagnostics of
+        :meth:`_torques`."""
+        cs = self.settings.constraints
+        assert self._kernel is not None
+        try:
+            peaks = self._kernel.peaks(design, traj_ik, cs.external_moment)
+        except SpmError as err:  # unreachable or singular along a trajectory
+            log.info("trajectory torques failed for %s: %s", design.degrees, err)
+            g["g7"] = UNREACHABLE_PENALTY
+            _add_note(diag, f"trajectory torques failed: {err}; g7 set to the penalty {UNREACHABLE_PENALTY:g}")
+            return
+        per: list[float | None] = [None, None]
+        for p in peaks:
+            per[p.which - 1] = finite_violation(p.peak)
+        best = max(peaks, key=lambda p: p.peak)  # the first of equal peaks, as in _torques
+        g["g7"] = best.peak / cs.T_max - 1.0
+        diag.update(
+            max_torque_Nm=finite_violation(best.peak),
+            max_torque_trajectory=best.which,
+            max_torque_leg=best.leg,
+            max_torque_time_s=best.time,
             max_torque_per_trajectory_Nm=(per[0], per[1]),
         )
 

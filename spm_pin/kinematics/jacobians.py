@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .vec import cross3
+
 __all__ = ["jacobians", "kinematic_jacobian", "inverse_condition", "normalized_det_a"]
 
 Array = NDArray[Any]
@@ -21,8 +23,8 @@ def jacobians(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
     v, w: (n, 3, 3); u: (3, 3) the design's actuated axes (:func:`spm_pin.kinematics.u_axes`; required: a
     general SPM's u_i are not the coaxial -e_z) -> A (n, 3, 3), b (n, 3).
     """
-    A = np.cross(v, w)  # Eq. 7a
-    b = np.einsum("nli,nli->nl", np.cross(u, v), w)  # Eq. 7b
+    A = cross3(v, w)  # Eq. 7a
+    b = np.einsum("nli,nli->nl", cross3(u, v), w)  # Eq. 7b
     return A, b
 
 
@@ -49,6 +51,6 @@ def inverse_condition(J: Array) -> Array:
 
 def normalized_det_a(v: Array, w: Array) -> Array:
     """det A with the rows a_i = v_i x w_i normalized: in [-1, 1], 0 at a parallel singularity. (n,)."""
-    A = np.cross(v, w)
+    A = cross3(v, w)
     A = A / np.linalg.norm(A, axis=-1, keepdims=True)
     return np.linalg.det(A)

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..design import Design
 from .ik import ETA, w_axes
 from .orientation import rodrigues_batch, rot_x, rot_z_batch
+from .vec import cross3
 
 __all__ = ["LegGeometry", "joint_angles", "body_frame", "proximal_link"]
 
@@ -61,7 +62,7 @@ def joint_angles(design: Design, Q: ArrayLike, theta_in: ArrayLike) -> Array:
         S = rot_z_batch(ETA) @ rodrigues_batch(p.u_leg, th)
     w_loc = np.einsum("nlji,nlj->nli", S, w)  # S^T w
     v0, w_ref = p.v0, p.w_ref
-    cross = np.cross(w_ref, w_loc)
+    cross = cross3(w_ref, w_loc)
     num = cross @ v0
     den = w_loc @ w_ref - (v0 @ w_ref) * (w_loc @ v0)
     psi = np.arctan2(num, den)

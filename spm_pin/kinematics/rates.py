@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .jacobians import jacobians
+from .vec import cross3
 
 __all__ = [
     "leg_rates_given_inputs",
@@ -34,10 +35,10 @@ def leg_rates_given_inputs(v: Array, w: Array, omega: Array, theta_dot: Array, u
     [rad/s]; theta_dot: (n, 3) [rad/s] -> (n, 3 legs, 3 joints) [rad/s].
     """
     r = omega[:, None, :] - theta_dot[..., None] * u
-    a = np.cross(v, w)
+    a = cross3(v, w)
     a2 = np.einsum("nli,nli->nl", a, a)
-    psi_dot = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
-    xi_dot = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
+    psi_dot = np.einsum("nli,nli->nl", cross3(r, w), a) / a2
+    xi_dot = np.einsum("nli,nli->nl", cross3(v, r), a) / a2
     return np.stack([theta_dot, psi_dot, xi_dot], axis=-1)
 
 
@@ -50,12 +51,12 @@ def leg_accelerations_given_inputs(
     solved for (psi_ddot, xi_ddot) as in :func:`leg_rates_given_inputs`.
     v, w: (n, 3, 3); omega, omega_dot, theta_ddot: (n, 3); rates: (n, 3, 3) -> (n, 3, 3) [rad/s^2].
     """
-    bias = rates[..., 1:2] * rates[..., 0:1] * np.cross(u, v) + rates[..., 2:3] * np.cross(omega[:, None, :], w)
+    bias = rates[..., 1:2] * rates[..., 0:1] * cross3(u, v) + rates[..., 2:3] * cross3(omega[:, None, :], w)
     r = omega_dot[:, None, :] - bias - theta_ddot[..., None] * u
-    a = np.cross(v, w)
+    a = cross3(v, w)
     a2 = np.einsum("nli,nli->nl", a, a)
-    psi_dd = np.einsum("nli,nli->nl", np.cross(r, w), a) / a2
-    xi_dd = np.einsum("nli,nli->nl", np.cross(v, r), a) / a2
+    psi_dd = np.einsum("nli,nli->nl", cross3(r, w), a) / a2
+    xi_dd = np.einsum("nli,nli->nl", cross3(v, r), a) / a2
     return np.stack([theta_ddot, psi_dd, xi_dd], axis=-1)
 
 
@@ -76,10 +77,10 @@ def admissible_velocity_map(v: Array, w: Array, u: Array) -> tuple[Array, Array]
     # r[n, leg, k, :] = omega_k - delta_{leg,k} u
     omega_k = np.swapaxes(Jinv, 1, 2)  # (n, k, xyz)
     r = omega_k[:, None, :, :] - eye[None, :, :, None] * u[None, :, None, :]
-    a = np.cross(v, w)  # (n, leg, xyz)
+    a = cross3(v, w)  # (n, leg, xyz)
     a2 = np.einsum("nli,nli->nl", a, a)
-    psi = np.einsum("nlki,nli->nlk", np.cross(r, w[:, :, None, :]), a) / a2[..., None]
-    xi = np.einsum("nlki,nli->nlk", np.cross(v[:, :, None, :], r), a) / a2[..., None]
+    psi = np.einsum("nlki,nli->nlk", cross3(r, w[:, :, None, :]), a) / a2[..., None]
+    xi = np.einsum("nlki,nli->nlk", cross3(v[:, :, None, :], r), a) / a2[..., None]
     theta = np.broadcast_to(eye, (n, 3, 3))
     return np.stack([theta, psi, xi], axis=2).astype(np.float64), np.asarray(Jinv, dtype=np.float64)
 
@@ -92,8 +93,8 @@ def closure_bias(A: Array, v: Array, w: Array, omega: Array, rates: Array, u: Ar
     A, v, w: (n, 3, 3); omega: (n, 3); rates: (n, 3 legs, 3 joints) [theta_dot, psi_dot, xi_dot] -> (n, 3).
     """
     u = np.broadcast_to(u, v.shape)
-    return rates[..., 1] * rates[..., 0] * np.einsum("nli,nli->nl", A, np.cross(u, v)) + rates[..., 2] * np.einsum(
-        "nli,nli->nl", A, np.cross(omega[:, None, :], w)
+    return rates[..., 1] * rates[..., 0] * np.einsum("nli,nli->nl", A, cross3(u, v)) + rates[..., 2] * np.einsum(
+        "nli,nli->nl", A, cross3(omega[:, None, :], w)
     )
 
 

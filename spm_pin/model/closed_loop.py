@@ -234,33 +234,66 @@ class SpmModel:
         return self
 
     def _refresh_datas(self) -> None:
+        """A new ``data``; the constraint datas and the forward-dynamics copy are rebuilt when next used
+        (an evaluation's inverse dynamics needs neither: :meth:`update` stays cheap)."""
         self.data = self.model.createData()
-        # Forward-dynamics copy: the platform inertia split in thirds over leg1_xi (platform) and the two
-        # stubs (rotated into the stub frames Q Rz(eta_i)). Exact for the closed mechanism (the welded
-        # bodies move together) and it makes the tree's mass matrix positive definite, which
-        # constraintDynamics needs: with massless stubs M has a zero diagonal entry and it returns NaN.
-        self.fd_model = pin.Model(self.model)
-        plat = self.model.inertias[self.platform_joint]
-        third = pin.Inertia(plat.mass / 3.0, plat.lever.copy(), plat.inertia / 3.0)
-        self.fd_model.inertias[self.platform_joint] = third
-        for leg, eta in ((1, ETA[1]), (2, ETA[2])):
-            stub = int(self.joint_ids[leg, 2])  # negligible stub inertia (inertia.STUB_MASS) plus a third
-            self.fd_model.inertias[stub] = self.model.inertias[stub] + pin.SE3(rot_z(-float(eta)), np.zeros(3)).act(
-                third
-            )
-        self.fd_data = self.fd_model.createData()
-        kp, kd = self._baumgarte
-        for cm in self.constraint_models:
-            cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(kp, kd))
-        self.constraint_datas = pin.StdVec_RigidConstraintData()
-        for cm in self.constraint_models:
-            self.constraint_datas.append(cm.createData())
-        pin.initConstraintDynamics(self.model, self.data, self.constraint_models, self.constraint_datas)
-        self.fd_constraint_datas = pin.StdVec_RigidConstraintData()
-        for cm in self.constraint_models:
-            self.fd_constraint_datas.append(cm.createData())
-        pin.initConstraintDynamics(self.fd_model, self.fd_data, self.constraint_models, self.fd_constraint_datas)
+        self._constraint_datas: pin.StdVec_RigidConstraintData | None = None
+        self._fd: tuple[pin.Model, pin.Data, pin.StdVec_RigidConstraintData] | None = None
         self._pool = None
+
+    @property
+    def constraint_datas(self) -> pin.StdVec_RigidConstraintData:
+        """The datas of :attr:`constraint_models` on :attr:`model` (built on first use after an update)."""
+        if self._constraint_datas is None:
+            kp, kd = self._baumgarte
+            for cm in self.constraint_models:
+                cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(kp, kd))
+            datas = pin.StdVec_RigidConstraintData()
+            for cm in self.constraint_models:
+                datas.append(cm.createData())
+            pin.initConstraintDynamics(self.model, self.data, self.constraint_models, datas)
+            self._constraint_datas = datas
+        return self._constraint_datas
+
+    def _forward_dynamics_model(self) -> tuple[pin.Model, pin.Data, pin.StdVec_RigidConstraintData]:
+        if self._fd is None:
+            _ = self.constraint_datas  # sets the Baumgarte gains of the constraint models
+            # Forward-dynamics copy: the platform inertia split in thirds over leg1_xi (platform) and the two
+            # stubs (rotated into the stub frames Q Rz(eta_i)). Exact for the closed mechanism (the welded
+            # bodies move together) and it makes the tree's mass matrix positive definite, which
+            # constraintDynamics needs: with massless stubs M has a zero diagonal entry and it returns NaN.
+            fd_model = pin.Model(self.model)
+            plat = self.model.inertias[self.platform_joint]
+            third = pin.Inertia(plat.mass / 3.0, plat.lever.copy(), plat.inertia / 3.0)
+            fd_model.inertias[self.platform_joint] = third
+            for leg, eta in ((1, ETA[1]), (2, ETA[2])):
+                stub = int(self.joint_ids[leg, 2])  # negligible stub inertia (inertia.STUB_MASS) plus a third
+                fd_model.inertias[stub] = self.model.inertias[stub] + pin.SE3(rot_z(-float(eta)), np.zeros(3)).act(
+                    third
+                )
+            fd_data = fd_model.createData()
+            fd_datas = pin.StdVec_RigidConstraintData()
+            for cm in self.constraint_models:
+                fd_datas.append(cm.createData())
+            pin.initConstraintDynamics(fd_model, fd_data, self.constraint_models, fd_datas)
+            self._fd = (fd_model, fd_data, fd_datas)
+        return self._fd
+
+    @property
+    def fd_model(self) -> pin.Model:
+        """The forward-dynamics copy of :attr:`model` (platform inertia split over the platform and the two
+        stubs; see :meth:`_forward_dynamics_model`)."""
+        return self._forward_dynamics_model()[0]
+
+    @property
+    def fd_data(self) -> pin.Data:
+        """The data of :attr:`fd_model` (``lambda_c``: the multipliers after :meth:`forward_dynamics`)."""
+        return self._forward_dynamics_model()[1]
+
+    @property
+    def fd_constraint_datas(self) -> pin.StdVec_RigidConstraintData:
+        """The constraint datas of :attr:`fd_model`."""
+        return self._forward_dynamics_model()[2]
 
     def set_baumgarte(self, kp: float, kd: float) -> None:
         """Baumgarte gains of the closures (Kp [1/s^2], Kd [1/s]) used by :meth:`forward_dynamics`."""

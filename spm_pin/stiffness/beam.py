@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from ..design import Design
 from ..errors import ConfigError
 from ..kinematics.ik import u_axes
+from ..kinematics.vec import cross3
 
 __all__ = [
     "TORSION_FACTOR",
@@ -167,8 +168,8 @@ def link_frames(u: Array, v: Array, w: Array) -> tuple[Array, Array]:
     u = np.broadcast_to(np.asarray(u, dtype=float), v.shape)
 
     def frame(x: Array, y_dir: Array) -> Array:
-        z = _unit(np.cross(x, y_dir))
-        return np.stack([x, np.cross(z, x), z], axis=-1)
+        z = _unit(cross3(x, y_dir))
+        return np.stack([x, cross3(z, x), z], axis=-1)
 
     return frame(u, v), frame(v, w)
 

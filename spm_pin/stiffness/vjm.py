@@ -17,6 +17,7 @@ from ..design import Design
 from ..errors import ConfigError
 from ..kinematics.ik import inverse_kinematics, require_reachable, u_axes
 from ..kinematics.orientation import orientation_matrix
+from ..peaks import first_peak
 from .beam import arc_compliance, link_compliances, link_frames
 from .settings import StiffnessSettings
 
@@ -24,6 +25,7 @@ __all__ = [
     "solve_spd",
     "leg_compliance",
     "leg_stiffness",
+    "mechanism_stiffness",
     "cartesian_stiffness",
     "cartesian_compliance",
     "DeflectionResult",
@@ -122,8 +124,9 @@ def leg_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Arra
     return K
 
 
-def _mechanism_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
-    """K = sum_i K_i (Eq. B.1), summing the blocks of :func:`leg_stiffness` over the legs. (n, 6, 6)."""
+def mechanism_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
+    """K = sum_i K_i (Eq. B.1) from the IK axes v, w (n, 3, 3), summing the blocks of :func:`leg_stiffness`
+    over the legs. (n, 6, 6), base frame, about O, [translation; rotation]."""
     Ainv, g, s_inv, a_hat = _leg_blocks(design, settings, v, w)
     K = np.empty(v.shape[:1] + (6, 6))
     K[:, :3, :3] = Ainv.sum(axis=1) + np.einsum("nl,nli,nlj->nij", s_inv, g, g)
@@ -153,7 +156,7 @@ def cartesian_stiffness(
     Units: [N/m] translational block, [N/rad] coupling, [N m/rad] rotational block.
     """
     v, w, _ = _ik(design, orientations_rad, check_reachable)
-    return _mechanism_stiffness(design, settings, v, w)
+    return mechanism_stiffness(design, settings, v, w)
 
 
 def solve_spd(K: Array, rhs: Array) -> Array:
@@ -235,7 +238,7 @@ def worst_deflections(
     if ori.shape[0] == 0:
         raise ConfigError("workspace", "no orientations to evaluate")
     v, w, reachable = _ik(design, ori, not skip_unreachable)
-    K = _mechanism_stiffness(design, settings, v, w)
+    K = mechanism_stiffness(design, settings, v, w)
     rhs = np.zeros(K.shape[:-2] + (6, 3))
     rhs[..., 3:, :] = np.eye(3)
     Cm = np.abs(solve_spd(K, rhs))  # (n, 6, 3): K^-1 [0; I] (Eq. 27)
@@ -244,8 +247,8 @@ def worst_deflections(
     per_point = weighted.sum(axis=-1) if settings.moment_set == "box" else weighted.max(axis=-1)
     per_point = np.where(reachable[:, None], per_point, 0.0)
     worst = per_point.max(axis=0)
-    k_t = int(np.argmax(per_point[:, :3].max(axis=1)))
-    k_r = int(np.argmax(per_point[:, 3:].max(axis=1)))
+    k_t = first_peak(per_point[:, :3].max(axis=1))  # the first point of a tie (grid symmetry)
+    k_r = first_peak(per_point[:, 3:].max(axis=1))
     return DeflectionResult(
         worst[:3], worst[3:], ori[k_t].copy(), ori[k_r].copy(), per_point, reachable, settings.moment_set
     )
