@@ -18,6 +18,7 @@ state, so rendering is serialized with a lock.
 
 from __future__ import annotations
 
+import functools
 import importlib.resources
 import threading
 import xml.dom.minidom
@@ -108,8 +109,14 @@ def urdf_string(design: Design) -> str:
 
     Takes about 0.11 s (design ID-I, default segment counts; ~0.02 s with minimal geometry), nearly
     all of it xacro's macro expansion of the ~110 visual/collision primitives; ``pin.buildModelFromXML``
-    of the result takes ~1.5 ms.
+    of the result takes ~1.5 ms. The texts of the last 8 designs are kept (a study's results export and
+    record each selected design: one rendering serves both).
     """
+    return _urdf_text(design)
+
+
+@functools.lru_cache(maxsize=8)
+def _urdf_text(design: Design) -> str:
     deg = design.degrees
     header = (
         f"spm_pin {__version__}: {design.architecture} SPM, "

@@ -149,6 +149,9 @@ def test_study_checkpoint_failing_mid_write_keeps_the_previous_checkpoint(
         written.append(kind)
 
     monkeypatch.setattr(checkpoint, "_save_bytes", save_bytes)
+    from spm_pin.study import loop
+
+    monkeypatch.setattr(loop, "CHECKPOINT_INTERVAL_S", 0.0)  # a checkpoint after every generation
     assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "No space left" in err

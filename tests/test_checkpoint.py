@@ -264,3 +264,52 @@ def test_a_checkpoint_the_format_cannot_hold_fails_at_set_up(tmp_path: Path) -> 
     with pytest.raises(SpmError, match="archive"):
         write_checkpoint(tmp_path, state)
     assert not (tmp_path / "checkpoint.json").exists()
+
+
+def test_checkpoints_are_throttled_but_the_last_generation_is_always_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the interval not yet passed, no generation is written as it completes; when the backend fails in
+    generation 4 the checkpoint on disk is generation 3's, and resuming it ends as an uninterrupted run."""
+    from spm_pin import study
+    from spm_pin.study.backends import BackendError
+
+    config = StudyConfig.from_config(tomllib.loads(TINY.replace("generations = 3", "generations = 6")), "tiny")
+    inner = study.make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
+    calls = []
+
+    class Failing:
+        description = "fails in generation 4"
+
+        def map(self, xs: np.ndarray) -> list:
+            calls.append(len(xs))
+            if len(calls) == 4:
+                raise BackendError("the cluster is gone")
+            return inner.map(xs)
+
+        def close(self) -> None:
+            pass
+
+    writes: list[int] = []
+    real = study.loop.write_snapshot
+
+    def counting(out: Path, snap: study.Snapshot) -> None:
+        writes.append(snap.body["generation"])
+        real(out, snap)
+
+    state = study.new_state(config)
+    out = tmp_path / "run"
+    monkeypatch.setattr(study.loop, "write_snapshot", counting)
+    monkeypatch.setattr(study.loop, "CHECKPOINT_INTERVAL_S", 3600.0)
+    with pytest.raises(SpmError, match="resume"):
+        study.run_generations(state, config, Failing(), out)
+    monkeypatch.undo()
+    assert writes == [3]  # nothing while the interval runs, generation 3's when the run stops
+    saved = study.load_checkpoint(out)
+    assert saved.generation == 3 and saved.n_evaluations == 24
+    full = study.new_state(config)
+    study.run_generations(full, config, inner, tmp_path / "full")
+    study.run_generations(saved, config, inner, out)
+    np.testing.assert_array_equal(saved.history, full.history)
+    np.testing.assert_array_equal(saved.archive, full.archive)
+    assert saved.hv == full.hv

@@ -661,6 +661,9 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(
     from spm_pin.study import HISTORY_COLUMNS
 
     state.history = np.delete(state.history, HISTORY_COLUMNS.index("g8"), axis=1)  # 0.1.0 had g1-g7 only
+    state.hv = state.hv_population  # 0.1.0's hv was the population's, and it had no archive
+    for attribute in ("archive", "hv_population"):
+        del state.__dict__[attribute]
     for name in ["checkpoint.json", *(p.name for p in out.glob("checkpoint-*.npz"))]:
         (out / name).unlink()
     with (out / "checkpoint.pkl").open("wb") as fh:  # 0.1.0's checkpoint file
@@ -792,7 +795,9 @@ def test_study_ends_cleanly_when_the_search_can_no_longer_propose(
     backend = study.make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
     state = study.new_state(config)
     written: list[tuple[int, bool]] = []
-    monkeypatch.setattr(study.loop, "write_checkpoint", lambda out, st: written.append((st.generation, st.complete)))
+    monkeypatch.setattr(
+        study.loop, "write_snapshot", lambda out, snap: written.append((snap.body["generation"], snap.body["complete"]))
+    )
     state.algorithm.ask = lambda: None
     study.run_generations(state, config, backend, tmp_path)
     assert state.generation == 0 and state.complete and written == [(0, True)]

@@ -1,12 +1,12 @@
 """``spm-pin study run CONFIG`` / ``spm-pin study resume DIR``: NSGA-II design studies (Eq. 31).
 
 ``run`` validates the whole config before creating anything, refuses an existing non-empty results folder,
-writes ``config.toml`` (the config as run, CLI overrides applied) and a checkpoint after every generation, and
-finally the results (see :mod:`spm_pin.report`). Progress: a bar updated in place on a terminal, a line every
-~10 % of the generations otherwise, nothing with ``--quiet``. Ctrl-C (or SIGTERM) stops after the last
-completed generation's checkpoint (exit 130), shuts the workers down and prints how to resume; ``resume``
-continues to exactly the result of an uninterrupted run. A checkpoint of spm_pin 0.1.0 (a pickle) is read
-only with ``resume --trust-pickle``.
+writes ``config.toml`` (the config as run, CLI overrides applied) and checkpoints as the generations go (at
+most every 2 s, and whenever it stops), and finally the results (see :mod:`spm_pin.report`). Progress: a bar
+updated in place on a terminal, a line every ~10 % of the generations otherwise, nothing with ``--quiet``.
+Ctrl-C (or SIGTERM) stops with the last completed generation's checkpoint written (exit 130), shuts the
+workers down and prints how to resume; ``resume`` continues to exactly the result of an uninterrupted run. A
+checkpoint of spm_pin 0.1.0 (a pickle) is read only with ``resume --trust-pickle``.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from ..study import (
     Progress,
     StudyInterrupted,
     StudyState,
-    front_objectives,
+    archive_objectives,
     has_checkpoint,
     load_checkpoint,
     make_backend,
@@ -122,7 +122,7 @@ def _default_out(config: StudyConfig) -> Path:
 
 def _status(state: StudyState) -> str:
     """The progress text of a generation: evaluations, feasible share, best objectives, hypervolume."""
-    front = front_objectives(state.algorithm)
+    front = archive_objectives(state.history, state.archive)
     best = (
         f"lightest {front[:, 0].min():.3f} kg  best MGCI {front[:, 1].min():.4f}"
         if len(front)

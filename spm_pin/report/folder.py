@@ -63,20 +63,21 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
 
     out = Path(out)
     history = state.history
-    algorithm = state.algorithm
-    opt = algorithm.opt
     names = config.bounds.names
-    X = np.asarray(opt.get("X"), dtype=float).reshape(-1, len(names))
-    F = np.asarray(opt.get("F"), dtype=float).reshape(-1, 2)
-    feas = np.asarray(opt.get("feas"), dtype=bool).ravel()
-    if np.any(feas):
-        X, F = X[feas], F[feas]
-    else:
-        X, F = X[:1], F[:1]
-    order = np.lexsort((F[:, 1], F[:, 0]))
-    X, F = X[order], F[order]
-    rows = history[_pareto_indices(history, X)]
     columns = history_columns(names)
+    nv = len(names)
+    if len(state.archive):  # the archive: every feasible non-dominated design evaluated (study/archive.py)
+        rows = history[np.asarray(state.archive, dtype=np.int64)]
+        X, F = rows[:, 2 : 2 + nv], rows[:, [2 + nv, 3 + nv]]
+        feas = np.ones(len(rows), dtype=bool)
+    else:  # no feasible design: the population's least infeasible one
+        opt = state.algorithm.opt
+        X = np.asarray(opt.get("X"), dtype=float).reshape(-1, nv)[:1]
+        F = np.asarray(opt.get("F"), dtype=float).reshape(-1, 2)[:1]
+        feas = np.zeros(len(X), dtype=bool)
+        rows = history[_pareto_indices(history, X)]
+    order = np.lexsort((F[:, 1], F[:, 0]))
+    X, F, rows = X[order], F[order], rows[order]
     c0 = columns.index("g1")
     nc = len(CONSTRAINT_NAMES)
     pareto_rows = [[*x, *f, *row[c0 : c0 + nc], bool(row[-1])] for x, f, row in zip(X, F, rows, strict=True)]
@@ -197,6 +198,7 @@ def write_results(out: Any, state: Any, config: Any, backend_description: str = 
         "hv_reference": list(config.hv_reference),
         "hypervolume": list(state.hv),
         "final_hypervolume": state.hv[-1] if state.hv else 0.0,
+        "hypervolume_population": list(state.hv_population),
         "feasible_fraction": list(state.feasible_fraction),
         "pareto_size": int(F.shape[0]) if np.any(feas) else 0,
         "pareto_feasible": bool(np.any(feas)),

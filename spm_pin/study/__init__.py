@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from . import archive as _archive
 from . import backends as _backends
 from . import checkpoint as _checkpoint
 from . import front as _front
@@ -13,6 +14,7 @@ from . import progress as _progress
 from . import search as _search
 from . import search_state as _search_state
 from . import state as _state
+from .archive import *
 from .backends import *
 from .checkpoint import *
 from .front import *
@@ -37,4 +39,5 @@ __all__ = [
     *_progress.__all__,
     *_loop.__all__,
     *_front.__all__,
+    *_archive.__all__,
 ]

@@ -1,4 +1,5 @@
-"""The study's checkpoint: data, not code (written atomically after every generation).
+"""The study's checkpoint: data, not code (written atomically, at most every few seconds and whenever the
+study stops: :data:`spm_pin.study.loop.CHECKPOINT_INTERVAL_S`).
 
 A checkpoint is two files in the results folder: ``checkpoint.json`` (the config as run, the counters, the
 hypervolume history, the random generators' states and the search's structure, with a format version and a
@@ -18,6 +19,7 @@ import io
 import json
 import re
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +28,7 @@ import numpy as np
 from ..atomic import atomic_write
 from ..config.study import StudyConfig
 from ..errors import SpmError
+from .archive import rebuild_archive
 from .legacy import LEGACY_CHECKPOINT_NAME, load_legacy_checkpoint
 from .search_state import (
     CheckpointDamaged,
@@ -43,6 +46,9 @@ __all__ = [
     "CHECKPOINT_NAME",
     "CHECKPOINT_VERSION",
     "write_checkpoint",
+    "Snapshot",
+    "snapshot",
+    "write_snapshot",
     "load_checkpoint",
     "has_checkpoint",
 ]
@@ -87,21 +93,46 @@ def write_checkpoint(out: Path, state: StudyState) -> None:
     one; the arrays files that no JSON names any more are removed last. Raises :class:`SpmError` if the
     search holds state that the format cannot represent.
     """
-    out = Path(out)
-    arrays: dict[str, np.ndarray] = {"history": np.asarray(state.history, dtype=np.float64)}
+    write_snapshot(out, snapshot(state))
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A study's state captured as data (the checkpoint's JSON body and its arrays), ready to be written.
+
+    Capturing copies everything it takes from the search: the search may go on and a snapshot taken after
+    generation k still writes the state after generation k.
+    """
+
+    body: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+
+
+def snapshot(state: StudyState) -> Snapshot:
+    """Capture ``state`` (about 2 ms for the paper's study; writing it costs several times more)."""
+    arrays: dict[str, np.ndarray] = {"history": np.array(state.history, dtype=np.float64)}
+    if state.archive is not None:
+        arrays["archive"] = np.array(state.archive, dtype=np.int64)
     search = capture_search(state.algorithm, arrays)
-    blob = _npz_bytes(arrays)
-    digest = hashlib.sha256(blob).hexdigest()
-    arrays_name = f"checkpoint-{digest[:16]}.npz"
     body = {
         "config": state.config_raw,
         "generation": int(state.generation),
         "wall_time": float(state.wall_time),
         "complete": bool(state.complete),
         "hv": [float(v) for v in state.hv],
+        "hv_population": [float(v) for v in state.hv_population],
         "feasible_fraction": [float(v) for v in state.feasible_fraction],
         "search": search,
     }
+    return Snapshot(body, arrays)
+
+
+def write_snapshot(out: Path, snap: Snapshot) -> None:
+    """Write a :class:`Snapshot` as :func:`write_checkpoint` does."""
+    out = Path(out)
+    blob = _npz_bytes(snap.arrays)
+    digest = hashlib.sha256(blob).hexdigest()
+    arrays_name = f"checkpoint-{digest[:16]}.npz"
     from .. import __version__
 
     doc: dict[str, Any] = {
@@ -110,7 +141,7 @@ def write_checkpoint(out: Path, state: StudyState) -> None:
         "spm_pin": __version__,
         "arrays": arrays_name,
         "arrays_sha256": digest,
-        "state": body,
+        "state": snap.body,
     }
     try:
         text = _canonical(doc)
@@ -180,6 +211,17 @@ def _load_json(path: Path, out: Path) -> StudyState:
         )
     state.hv, state.feasible_fraction = [float(v) for v in hv], [float(v) for v in ff]
     state.history = checked_array(arrays, "history", "f", (None, state.history.shape[1])).copy()
+    if "archive" in arrays:
+        archive = checked_array(arrays, "archive", "i", (None,)).astype(np.int64)
+        if archive.size and (archive.min() < 0 or archive.max() >= state.history.shape[0]):
+            raise CheckpointDamaged("the archive names rows that the history does not have")
+        hv_pop = checked_field(body, "hv_population", list, "state")
+        if len(hv_pop) != state.generation or not all(isinstance(v, int | float) for v in hv_pop):
+            raise CheckpointDamaged(f"state.hv_population: {len(hv_pop)} values for {state.generation} generations")
+        state.archive, state.hv_population = archive, [float(v) for v in hv_pop]
+    else:  # written before the archive: hv was the population's; the archive is a function of the history
+        state.hv_population = state.hv
+        state.archive, state.hv = rebuild_archive(state.history, config.hv_reference)
     restore_search(state.algorithm, checked_field(body, "search", dict, "state"), arrays)
     return state
 

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..evaluate.settings import variable_names
+from .archive import non_dominated_rows
 from .search import FAMILY_SPLIT_DEG
 
 __all__ = [
@@ -31,14 +32,9 @@ def _rows(X: np.ndarray) -> np.ndarray:
 
 
 def non_dominated(F: np.ndarray) -> np.ndarray:
-    """Indices of the non-dominated rows of ``F`` (n, m), minimization, in input order."""
-    F = np.asarray(F, dtype=float)
-    keep = []
-    for i in range(F.shape[0]):
-        dominated = np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
-        if not dominated:
-            keep.append(i)
-    return np.array(keep, dtype=int)
+    """Indices of the non-dominated rows of ``F`` (n, 2), minimization, in input order (equal rows all kept;
+    :func:`spm_pin.study.archive.non_dominated_rows`)."""
+    return np.nonzero(non_dominated_rows(F))[0].astype(int)
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import SpmError
 from ..evaluate import CONSTRAINT_NAMES
+from .archive import rebuild_archive
 from .state import StudyState
 
 __all__ = ["LEGACY_CHECKPOINT_NAME", "load_legacy_checkpoint"]
@@ -49,7 +50,7 @@ def load_legacy_checkpoint(path: Path, trust_pickle: bool = False) -> StudyState
     path = Path(path)
     if not trust_pickle:
         raise SpmError(_legacy_message(path))
-    return _with_current_columns(_load_pickle(path))
+    return _with_archive(_with_current_columns(_load_pickle(path)))
 
 
 def _with_current_columns(state: StudyState) -> StudyState:
@@ -59,4 +60,14 @@ def _with_current_columns(state: StudyState) -> StudyState:
     n_old = len(CONSTRAINT_NAMES) - 1
     if h.ndim == 2 and h.shape[1] - (2 + 2 + n_old + 1) in (5, 6):
         state.history = np.insert(h, h.shape[1] - 1, np.nan, axis=1)
+    return state
+
+
+def _with_archive(state: StudyState) -> StudyState:
+    """0.1.0 kept no archive and its ``hv`` was the population's: both rebuilt from the history."""
+    from ..config.study import StudyConfig
+
+    state.hv_population = list(state.hv)
+    reference = StudyConfig.from_config(state.config_raw).hv_reference
+    state.archive, state.hv = rebuild_archive(np.asarray(state.history, dtype=float), reference)
     return state

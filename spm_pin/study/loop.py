@@ -3,24 +3,24 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pymoo.core.evaluator import Evaluator as PymooEvaluator
-from pymoo.indicators.hv import HV
 from pymoo.problems.static import StaticProblem
 
 from ..config.study import StudyConfig
 from ..errors import SpmError
 from ..evaluate.result import Evaluation
 from ..evaluate.settings import VARIABLE_NAMES
+from .archive import archive_objectives, hypervolume, update_archive
 from .backends import Backend, BackendError
-from .checkpoint import write_checkpoint
+from .checkpoint import Snapshot, snapshot, write_snapshot
 from .state import HISTORY_COLUMNS, StudyState
 
-__all__ = ["front_objectives", "StudyInterrupted", "hypervolume", "ProgressFn", "run_generations"]
+__all__ = ["front_objectives", "StudyInterrupted", "ProgressFn", "run_generations", "CHECKPOINT_INTERVAL_S"]
 
 
 class StudyInterrupted(SpmError):
@@ -34,16 +34,6 @@ class StudyInterrupted(SpmError):
         self.generation = generation
         self.out = out
         super().__init__(f"stopped after generation {generation}; resume with: spm-pin study resume {out}")
-
-
-def hypervolume(F: np.ndarray, reference: Sequence[float]) -> float:
-    """Hypervolume of the objective vectors ``F`` (n, 2) w.r.t. ``reference`` (points beyond it ignored)."""
-    F = np.asarray(F, dtype=float).reshape(-1, 2)
-    ref = np.asarray(reference, dtype=float)
-    F = F[np.all(F < ref, axis=1)]
-    if F.shape[0] == 0:
-        return 0.0
-    return float(HV(ref_point=ref)(F))
 
 
 def front_objectives(algorithm: Any) -> np.ndarray:
@@ -67,6 +57,12 @@ def _history_rows(generation: int, X: np.ndarray, evals: list[Evaluation]) -> np
 ProgressFn = Callable[[StudyState, float], None]
 
 
+#: the checkpoint is written at most this often [s] (and after the last generation, and whenever the
+#: study stops): writing it costs more than a generation of the paper's study; a generation not yet written
+#: is held in memory as a :class:`spm_pin.study.checkpoint.Snapshot` and written on any exit
+CHECKPOINT_INTERVAL_S = 2.0
+
+
 def run_generations(
     state: StudyState,
     config: StudyConfig,
@@ -75,15 +71,18 @@ def run_generations(
     progress: ProgressFn | None = None,
     stop_after: int | None = None,
 ) -> StudyState:
-    """Advance ``state`` to the last generation, writing the checkpoint after every generation.
+    """Advance ``state`` to the last generation, checkpointing it (:data:`CHECKPOINT_INTERVAL_S`).
 
-    Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint stays valid) or
+    Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint is written) or
     once ``stop_after`` generations are complete, and :class:`SpmError` (saying how to resume) if the
-    backend cannot complete a generation's evaluations.
+    backend cannot complete a generation's evaluations. Whatever ends the loop, the checkpoint on disk is
+    that of the last completed generation.
     """
     algorithm = state.algorithm
     pymoo_eval = PymooEvaluator()
     t_start = time.perf_counter() - state.wall_time
+    pending: Snapshot | None = None
+    last_write = time.perf_counter()
     try:
         while algorithm.has_next():
             if stop_after is not None and state.generation >= stop_after:
@@ -92,7 +91,7 @@ def run_generations(
             if pop is None:  # pymoo ends a search whose mating yields no new distinct design: nothing more to do
                 state.complete = True
                 state.wall_time = time.perf_counter() - t_start
-                write_checkpoint(out, state)
+                pending = snapshot(state)
                 if progress is not None:
                     progress(state, state.wall_time)
                 break
@@ -109,14 +108,25 @@ def run_generations(
             pymoo_eval.eval(StaticProblem(algorithm.problem, F=F, G=G), pop)
             algorithm.tell(infills=pop)
             state.generation += 1
+            first_new = state.history.shape[0]
             state.history = np.concatenate([state.history, _history_rows(state.generation, X, evals)])
-            state.hv.append(hypervolume(front_objectives(algorithm), config.hv_reference))
+            state.archive = update_archive(state.history, state.archive, first_new)
+            state.hv.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
+            state.hv_population.append(hypervolume(front_objectives(algorithm), config.hv_reference))
             state.feasible_fraction.append(float(np.mean([e.feasible for e in evals])) if evals else 0.0)
             state.wall_time = time.perf_counter() - t_start
             state.complete = not algorithm.has_next()
-            write_checkpoint(out, state)
+            pending = snapshot(state)
+            if state.complete or time.perf_counter() - last_write >= CHECKPOINT_INTERVAL_S:
+                snap, pending = pending, None
+                write_snapshot(out, snap)
+                last_write = time.perf_counter()
             if progress is not None:
                 progress(state, state.wall_time)
     except KeyboardInterrupt:
         raise StudyInterrupted(state.generation, out) from None
+    finally:
+        if pending is not None:
+            snap, pending = pending, None
+            write_snapshot(out, snap)
     return state

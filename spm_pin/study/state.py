@@ -35,7 +35,10 @@ class StudyState:
         config_raw: the config tables as run; algorithm: the search
         (:class:`spm_pin.study.FamilySplitSearch`, or one pymoo NSGA-II, with their RNGs); generation:
         completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an uncomputed
-        constraint); hv: hypervolume after each generation; wall_time: seconds spent so far; complete: True
+        constraint); archive: the history rows of the non-dominated feasible designs evaluated so far
+        (:mod:`spm_pin.study.archive`); hv: the archive's hypervolume after each generation (never
+        decreasing); hv_population: that of the population's own front; wall_time: seconds spent so far;
+        complete: True
         once the last generation is done (or the search has ended early: pymoo ends an NSGA-II whose mating
         yields no new distinct design).
     """
@@ -44,7 +47,9 @@ class StudyState:
     algorithm: Any
     generation: int = 0
     history: np.ndarray = field(default_factory=lambda: np.zeros((0, len(HISTORY_COLUMNS))))
+    archive: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     hv: list[float] = field(default_factory=list)
+    hv_population: list[float] = field(default_factory=list)
     feasible_fraction: list[float] = field(default_factory=list)
     wall_time: float = 0.0
     complete: bool = False
