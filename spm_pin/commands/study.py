@@ -129,8 +129,9 @@ def _status(state: StudyState) -> str:
         else "no feasible design yet"
     )
     feasible = f"{100 * state.feasible_fraction[-1]:5.1f}%" if state.feasible_fraction else "    -"
-    hv = f"{state.hv[-1]:.4f}" if state.hv else "-"
-    return f"evals {state.n_evaluations:6d}  feasible {feasible}  {best}  HV {hv}"
+    hv = f"{state.final_hypervolume:.4f}" if state.hv else "-"
+    polish = f"  polish sweep {state.polish_done}" if state.polish_done else ""
+    return f"evals {state.n_evaluations:6d}  feasible {feasible}  {best}  HV {hv}{polish}"
 
 
 def _progress(progress: Progress, quiet: bool) -> Any:
@@ -250,6 +251,9 @@ def _search_keys(config: StudyConfig) -> dict[str, Any]:
         "beta_face_fraction": a.beta_face_fraction,
         "mirror_prob": a.mirror_prob,
         "difference_prob": a.difference_prob,
+        "polish_sweeps": a.polish_sweeps,
+        "polish_points": a.polish_points,
+        "polish_step_deg": a.polish_step_deg,
     }
 
 
@@ -272,6 +276,9 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     if not isinstance(state.algorithm, FamilySplitSearch):  # (a checkpoint of 0.1 may lack the keys)
         algorithm = {**_one_population_keys(state.algorithm), **state.config_raw.get("algorithm", {})}
         state.config_raw = {**state.config_raw, "algorithm": algorithm}  # kept by the next checkpoints
+    if "polish_sweeps" not in state.config_raw.get("algorithm", {}):  # written before the polish: none, as it ran
+        algorithm = {**state.config_raw.get("algorithm", {}), "polish_sweeps": 0}
+        state.config_raw = {**state.config_raw, "algorithm": algorithm}
     cfg = _apply_parallel_overrides(state.config_raw, args)
     config = StudyConfig.from_config(cfg, default_name=out.name)
     if state.complete and (out / "summary.json").is_file():

@@ -20,6 +20,7 @@ from .toml import check_keys, get_bool, get_float, get_int, get_str, get_vector,
 __all__ = [
     "VARIABLE_LIMITS",
     "Bounds",
+    "PRESETS",
     "AlgorithmSettings",
     "ParallelSettings",
     "OutputSettings",
@@ -88,9 +89,26 @@ class Bounds:
         return cls(tuple(lo), tuple(hi), names)
 
 
+#: [algorithm] preset: the defaults of the other keys (a key given in the file overrides its preset's).
+#: "paper": the plain NSGA-II of Table 3, 40 x 200, one population, no polish (docs/model.md, 'Search')
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "paper": {
+        "population": 40,
+        "generations": 200,
+        "split_families": False,
+        "beta_face_fraction": 0.0,
+        "difference_prob": 0.0,
+        "mirror_prob": 0.0,
+        "polish_sweeps": 0,
+    },
+}
+
+
 @dataclass(frozen=True)
 class AlgorithmSettings:
-    """NSGA-II parameters (Table 3); see the module docstring for their meaning."""
+    """NSGA-II parameters (Table 3), the study's additions and the polish; see the module docstring for their
+    meaning and ``PRESETS`` for ``preset``."""
 
     population: int = 40
     generations: int = 200
@@ -104,6 +122,10 @@ class AlgorithmSettings:
     difference_scale: tuple[float, float] = (0.2, 1.0)
     split_families: bool = True
     beta_face_fraction: float = 0.5
+    polish_sweeps: int = 6
+    polish_points: int = 40
+    polish_step_deg: float = 1.0
+    preset: str = "default"
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], where: str = "algorithm") -> AlgorithmSettings:
@@ -124,9 +146,15 @@ class AlgorithmSettings:
                 "difference_scale",
                 "split_families",
                 "beta_face_fraction",
+                "polish_sweeps",
+                "polish_points",
+                "polish_step_deg",
+                "preset",
             ),
             where,
         )
+        preset = get_str(table, "preset", where, "default", choices=tuple(PRESETS))
+        table = {**PRESETS[preset], **table}
         scale = get_vector(table, "difference_scale", where, 2, (0.2, 1.0), lo=0.0, hi=2.0, lo_open=True)
         if not scale[0] <= scale[1]:
             raise ConfigError(f"{where}.difference_scale", f"must be [low, high] with low <= high, got {list(scale)}")
@@ -159,6 +187,10 @@ class AlgorithmSettings:
             difference_scale=(scale[0], scale[1]),
             split_families=split,
             beta_face_fraction=get_float(table, "beta_face_fraction", where, 0.5, lo=0.0, hi=1.0),
+            polish_sweeps=get_int(table, "polish_sweeps", where, 6, lo=0, hi=100),
+            polish_points=get_int(table, "polish_points", where, 40, lo=1, hi=10_000),
+            polish_step_deg=get_float(table, "polish_step_deg", where, 1.0, lo=0.0, hi=45.0, lo_open=True),
+            preset=preset,
         )
 
 

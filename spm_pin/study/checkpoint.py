@@ -121,6 +121,9 @@ def snapshot(state: StudyState) -> Snapshot:
         "complete": bool(state.complete),
         "hv": [float(v) for v in state.hv],
         "hv_population": [float(v) for v in state.hv_population],
+        "polish_done": int(state.polish_done),
+        "hv_polish": [float(v) for v in state.hv_polish],
+        "polish_evaluations": int(state.polish_evaluations),
         "feasible_fraction": [float(v) for v in state.feasible_fraction],
         "search": search,
     }
@@ -219,6 +222,13 @@ def _load_json(path: Path, out: Path) -> StudyState:
         if len(hv_pop) != state.generation or not all(isinstance(v, int | float) for v in hv_pop):
             raise CheckpointDamaged(f"state.hv_population: {len(hv_pop)} values for {state.generation} generations")
         state.archive, state.hv_population = archive, [float(v) for v in hv_pop]
+        state.polish_done = checked_field(body, "polish_done", int, "state") if "polish_done" in body else 0
+        hv_polish = checked_field(body, "hv_polish", list, "state") if "hv_polish" in body else []
+        if len(hv_polish) != state.polish_done or not all(isinstance(v, int | float) for v in hv_polish):
+            raise CheckpointDamaged(f"state.hv_polish: {len(hv_polish)} values for {state.polish_done} sweeps")
+        state.hv_polish = [float(v) for v in hv_polish]
+        if "polish_evaluations" in body:
+            state.polish_evaluations = checked_field(body, "polish_evaluations", int, "state")
     else:  # written before the archive: hv was the population's; the archive is a function of the history
         state.hv_population = state.hv
         state.archive, state.hv = rebuild_archive(state.history, config.hv_reference)

@@ -18,6 +18,7 @@ from ..evaluate.settings import VARIABLE_NAMES
 from .archive import archive_objectives, hypervolume, update_archive
 from .backends import Backend, BackendError
 from .checkpoint import Snapshot, snapshot, write_snapshot
+from .polish import SHRINK, PolishProblem, polish_sweep, sweep_candidates
 from .state import HISTORY_COLUMNS, StudyState
 
 __all__ = ["front_objectives", "StudyInterrupted", "ProgressFn", "run_generations", "CHECKPOINT_INTERVAL_S"]
@@ -71,7 +72,8 @@ def run_generations(
     progress: ProgressFn | None = None,
     stop_after: int | None = None,
 ) -> StudyState:
-    """Advance ``state`` to the last generation, checkpointing it (:data:`CHECKPOINT_INTERVAL_S`).
+    """Advance ``state`` to the last generation, then through the polish sweeps of ``[algorithm]
+    polish_sweeps`` (:mod:`spm_pin.study.polish`), checkpointing it (:data:`CHECKPOINT_INTERVAL_S`).
 
     Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint is written) or
     once ``stop_after`` generations are complete, and :class:`SpmError` (saying how to resume) if the
@@ -88,8 +90,8 @@ def run_generations(
             if stop_after is not None and state.generation >= stop_after:
                 raise StudyInterrupted(state.generation, out)
             pop = algorithm.ask()
-            if pop is None:  # pymoo ends a search whose mating yields no new distinct design: nothing more to do
-                state.complete = True
+            if pop is None:  # pymoo ends a search whose mating yields no new distinct design: on to the polish
+                state.complete = state.polish_done >= config.algorithm.polish_sweeps
                 state.wall_time = time.perf_counter() - t_start
                 pending = snapshot(state)
                 if progress is not None:
@@ -115,7 +117,43 @@ def run_generations(
             state.hv_population.append(hypervolume(front_objectives(algorithm), config.hv_reference))
             state.feasible_fraction.append(float(np.mean([e.feasible for e in evals])) if evals else 0.0)
             state.wall_time = time.perf_counter() - t_start
-            state.complete = not algorithm.has_next()
+            state.complete = not algorithm.has_next() and state.polish_done >= config.algorithm.polish_sweeps
+            pending = snapshot(state)
+            if state.complete or time.perf_counter() - last_write >= CHECKPOINT_INTERVAL_S:
+                snap, pending = pending, None
+                write_snapshot(out, snap)
+                last_write = time.perf_counter()
+            if progress is not None:
+                progress(state, state.wall_time)
+        problem = PolishProblem(config.bounds, config.evaluation.constraints.R0, not config.template.is_coaxial)
+        settings = config.algorithm
+        while state.polish_done < settings.polish_sweeps:
+            step = settings.polish_step_deg * SHRINK**state.polish_done
+            starts = sweep_candidates(
+                state.history,
+                state.archive,
+                problem,
+                settings.polish_points,
+                step,
+                reach=settings.polish_step_deg,
+                twins=state.polish_done == 0,
+            )
+            try:
+                X, evals = polish_sweep(starts, problem, backend.map)
+            except BackendError as err:
+                raise SpmError(
+                    f"{err}; the checkpoint of generation {state.generation} is kept: resume with: "
+                    f"spm-pin study resume {out}"
+                ) from None
+            state.polish_done += 1
+            first_new = state.history.shape[0]
+            rows = _history_rows(state.generation + state.polish_done, X, evals)
+            state.history = np.concatenate([state.history, rows.reshape(-1, state.history.shape[1])])
+            state.archive = update_archive(state.history, state.archive, first_new)
+            state.hv_polish.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
+            state.polish_evaluations += len(evals)
+            state.wall_time = time.perf_counter() - t_start
+            state.complete = state.polish_done >= settings.polish_sweeps
             pending = snapshot(state)
             if state.complete or time.perf_counter() - last_write >= CHECKPOINT_INTERVAL_S:
                 snap, pending = pending, None

@@ -1,0 +1,163 @@
+"""Seed robustness of a study's search: each seed's front against the best front known.
+
+    .venv/bin/python benchmarks/seed_robustness.py run --seeds random20 --out runs.json [--preset paper]
+    .venv/bin/python benchmarks/seed_robustness.py run --seeds 1-20 --out runs-1-20.json
+    .venv/bin/python benchmarks/seed_robustness.py report runs-random.json runs-1-20.json
+                                                   [--reference benchmarks/best_front.json]
+
+``run`` runs the config's study (default studies/wu2014-optimization.toml) once per seed, ``--jobs`` at a
+time, each in-process in a temporary folder, and writes every run's front (the archive), hypervolume,
+evaluations and wall time to ``--out`` (JSON, atomically). ``report`` prints, per file, each run's ratio to
+the hypervolume of the best front known, the minimum and median ratio, the share of runs whose front holds
+both families (alpha1 <= 90 and > 90 deg) and the wall times.
+
+The seeds ``random20`` were drawn once, on 2026-12-20, before any run of this benchmark, with Python's
+``secrets.randbelow(10**9)`` twenty times (printed, then copied here); ``1-20`` are the seeds the search was
+tuned on in earlier sessions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import multiprocessing
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from spm_pin.atomic import atomic_write_text
+from spm_pin.config import ParallelSettings, StudyConfig
+from spm_pin.config.study import AlgorithmSettings
+from spm_pin.study import archive_objectives, make_backend, new_state, run_generations
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: drawn with secrets.randbelow(10**9) on 2026-12-20, before any run (module docstring)
+RANDOM20 = (
+    950821883, 60362343, 445327910, 604683420, 676385014, 783258111, 864671988, 273618474, 234937929, 543491045,
+    209782917, 424071748, 502777533, 568129026, 763473294, 62333437, 785408167, 779630891, 249626807, 468826869,
+)  # fmt: skip
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``random20``, ``A-B`` (inclusive) or a comma-separated list."""
+    if text == "random20":
+        return list(RANDOM20)
+    if "-" in text:
+        a, b = (int(v) for v in text.split("-"))
+        return list(range(a, b + 1))
+    return [int(v) for v in text.split(",")]
+
+
+def one_run(args: tuple[str, int, str]) -> dict[str, Any]:
+    """One study run: its archive's objectives and variables, hypervolume, evaluations, wall time."""
+    config_path, seed, preset = args
+    cfg = StudyConfig.from_file(config_path)
+    # a preset replaces the file's search keys: the preset's values and the defaults
+    algorithm = AlgorithmSettings.from_table({"preset": preset}) if preset else cfg.algorithm
+    cfg = dataclasses.replace(cfg, seed=seed, parallel=ParallelSettings(workers=1), algorithm=algorithm)
+    backend = make_backend(cfg.evaluation, cfg.template, cfg.parallel)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        state = new_state(cfg)
+        run_generations(state, cfg, backend, Path(tmp))
+    wall = time.perf_counter() - t0
+    F = archive_objectives(state.history, state.archive)
+    nv = len(cfg.bounds.names)
+    X = state.history[state.archive][:, 2 : 2 + nv]
+    return {
+        "seed": seed,
+        "hv": state.final_hypervolume,
+        "hv_after_generations": state.hv[-1] if state.hv else 0.0,
+        "evaluations": state.n_evaluations,
+        "polish_evaluations": state.polish_evaluations,
+        "wall_s": wall,
+        "front_F": F.tolist(),
+        "front_X": X.tolist(),
+    }
+
+
+def cmd_run(args: argparse.Namespace) -> None:
+    seeds = parse_seeds(args.seeds)
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(args.jobs) as pool:
+        runs = pool.map(one_run, [(args.config, s, args.preset) for s in seeds], chunksize=1)
+    cfg = StudyConfig.from_file(args.config)
+    config = Path(args.config).resolve()
+    shown = str(config.relative_to(ROOT)) if config.is_relative_to(ROOT) else config.name
+    doc = {
+        "command": f"python benchmarks/seed_robustness.py run --config {shown} --seeds {args.seeds}"
+        + (f" --preset {args.preset}" if args.preset else "")
+        + f" --jobs {args.jobs} --out {Path(args.out).name}",
+        "config": shown,
+        "preset": args.preset or cfg.algorithm.preset,
+        "seeds": seeds,
+        "hv_reference_point": list(cfg.hv_reference),
+        "jobs": args.jobs,
+        "total_wall_s": time.perf_counter() - t0,
+        "runs": runs,
+    }
+    atomic_write_text(args.out, json.dumps(doc, indent=1) + "\n")
+    for r in runs:
+        print(f"seed {r['seed']:>10d}: HV {r['hv']:.5f} ({r['evaluations']} evaluations, {r['wall_s']:.1f} s)")
+
+
+def both_families(X: np.ndarray) -> bool:
+    return bool(len(X)) and bool(np.any(X[:, 0] <= 90.0)) and bool(np.any(X[:, 0] > 90.0))
+
+
+def cmd_report(args: argparse.Namespace) -> None:
+    ref = json.loads(Path(args.reference).read_text(encoding="utf-8"))
+    hv_best = float(ref["hv"])
+    print(f"best front known: HV {hv_best:.5f} ({Path(args.reference).name}, {len(ref['front_F'])} designs)")
+    for path in args.files:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        ratios = [r["hv"] / hv_best for r in doc["runs"]]
+        fam = [
+            both_families(np.array(r["front_X"]))
+            if "front_X" in r
+            else r["front_alpha1_le_90"] > 0 and r["front_alpha1_gt_90"] > 0
+            for r in doc["runs"]
+        ]
+        walls = [r["wall_s"] for r in doc["runs"]]
+        print(f"\n{path}: preset {doc['preset']}, seeds {doc['seeds'][0]}..{doc['seeds'][-1]} ({len(ratios)})")
+        print("| seed | HV | ratio | both families | evaluations | wall [s] |")
+        print("|---:|---:|---:|:---:|---:|---:|")
+        for r, q, f in zip(doc["runs"], ratios, fam, strict=True):
+            print(
+                f"| {r['seed']} | {r['hv']:.5f} | {100 * q:.2f} % | {'yes' if f else 'no'} | {r['evaluations']} | {r['wall_s']:.1f} |"
+            )
+        print(
+            f"min {100 * min(ratios):.2f} %, median {100 * statistics.median(ratios):.2f} %, mean "
+            f"{100 * statistics.mean(ratios):.2f} %; >= 99 %: {sum(q >= 0.99 for q in ratios)} of {len(ratios)}; "
+            f"both families: {sum(fam)} of {len(fam)}; wall per run (one core each, {doc['jobs']} at a time) "
+            f"median {statistics.median(walls):.1f} s"
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(required=True)
+    run = sub.add_parser("run")
+    run.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
+    run.add_argument("--seeds", default="random20")
+    run.add_argument("--preset", default="", help="replace the config's search by this preset (e.g. paper)")
+    run.add_argument("--jobs", type=int, default=2)
+    run.add_argument("--out", required=True)
+    run.set_defaults(func=cmd_run)
+    rep = sub.add_parser("report")
+    rep.add_argument("files", nargs="+")
+    rep.add_argument("--reference", default=str(ROOT / "benchmarks" / "best_front.json"))
+    rep.set_defaults(func=cmd_report)
+    args = parser.parse_args()
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()
