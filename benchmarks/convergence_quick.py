@@ -33,7 +33,7 @@ from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.evaluate import Evaluator
 from spm_pin.study import (
     Progress,
-    front_objectives,
+    archive_objectives,
     hypervolume,
     make_backend,
     new_state,
@@ -72,9 +72,8 @@ def _short_run(args: tuple[str, int]) -> tuple[int, float, float, int, float, in
     if _DONE is not None and state.generation < cfg.algorithm.generations:  # a search that ended early
         with _DONE.get_lock():
             _DONE.value += cfg.algorithm.generations - state.generation
-    F = front_objectives(state.algorithm)
-    opt = state.algorithm.opt
-    X = np.asarray(opt.get("X"), dtype=float)[opt.get("feas").astype(bool).ravel()]
+    F = archive_objectives(state.history, state.archive)  # the study's front: its archive
+    X = state.history[state.archive][:, 2 : 2 + len(cfg.bounds.names)]
     upper = float(np.mean(X[:, 0] > 90.0)) if len(X) else float("nan")
     # the front's alpha1 mirrors (alpha1 -> lower + upper - alpha1): how many cannot reach the workspace (g3 >
     # 0)
