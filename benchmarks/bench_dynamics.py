@@ -1,6 +1,6 @@
 """Benchmarks of the dynamics: median wall time [ms] (time.perf_counter) of
 
-- closed-loop inverse dynamics along a 1,000-sample Eq. 30 trajectory (target < 50 ms), with and without
+- closed-loop inverse dynamics along a 1,000-sample Eq. 30 trajectory (target <= 2 ms), with and without
   building the trajectory (IK, rates);
 - building / updating the Pinocchio model for a new design (target < 5 ms), and the URDF path;
 - ``trajectory_torques`` for both Eq. 30 trajectories x 200 samples (the optimizer's g7).
@@ -47,12 +47,12 @@ def main() -> None:
         (
             "inverse dynamics, 1000 samples (trajectory given)",
             median_ms(lambda: inverse_dynamics(spm, traj, (5, 5, 5)), rep),
-            "< 50",
+            "<= 2",
         ),
         (
             "trajectory + inverse dynamics, 1000 samples",
             median_ms(lambda: inverse_dynamics(spm, eq30_trajectory(id1, 1, 1000), (5, 5, 5)), rep),
-            "< 50",
+            "<= 2",
         ),
     ]
     flip = [id1, other]

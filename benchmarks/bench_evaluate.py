@@ -95,7 +95,7 @@ def main() -> None:
             f"{1e3 * statistics.median(reach):.2f} ms over {len(reach)}, unreachable "
             f"{1e3 * statistics.median(unreach):.2f} ms over {len(unreach)}"
         )
-    print(f"slow / fast: {med['slow'] / med['fast']:.1f}")
+    print(f"slow / fast: {med['slow'] / med['fast']:.1f}; target (issue 13): the fast evaluation <= 2 ms")
     if args.plain:
         t_plain, worst = [], 0.0
         for x in paper[: args.plain]:
@@ -111,7 +111,7 @@ def main() -> None:
             f"plain per-orientation implementation: median {mp:.0f} ms over {len(t_plain)} Table 5 designs; "
             f"largest relative difference from the fast evaluation over its {len(f)} outputs: {worst:.1e}"
         )
-        print(f"plain / fast: {mp / med['fast']:.0f}; plain / slow: {mp / med['slow']:.0f}")
+        print(f"plain / fast: {mp / med['fast']:.0f} (target >= 200); plain / slow: {mp / med['slow']:.0f}")
     d = fast.design(paper[0])
     ik = fast._class_ik(d)  # the parts of one evaluation, through its private steps
     traj_ik = inverse_kinematics(d, fast._Q_traj)
@@ -142,6 +142,7 @@ def main() -> None:
         print(
             f"general SPM, {'fast' if fast_g else 'slow'} ({ev_g.n_classes} grid points, feasible: {e_g.feasible}, "
             f"constraints {', '.join(e_g.active)}): median {1e3 * statistics.median(t_gen):.2f} ms over {len(t_gen)}"
+            + (" (target <= 6 ms)" if fast_g else "")
         )
     assert math.isfinite(med["fast"])
 

@@ -33,7 +33,9 @@ def main(repeats: int = 30) -> float:
     grid = kin.workspace_grid(25, 16, 25)
     assert len(grid) == 10_000
     med = _median_ms(Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659), grid, repeats)
-    print(f"kinematics of 10,000 orientations (IK + J + 1/kappa), coaxial: median {med:.2f} ms over {repeats} runs")
+    print(
+        f"kinematics of 10,000 orientations (IK + J + 1/kappa), coaxial: median {med:.2f} ms over {repeats} runs (target <= 5 ms)"
+    )
     gen = _median_ms(Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659, gamma=35.0), grid, repeats)
     print(f"kinematics of 10,000 orientations (IK + J + 1/kappa), general: median {gen:.2f} ms over {repeats} runs")
     return med

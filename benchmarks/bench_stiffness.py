@@ -37,7 +37,7 @@ def main() -> None:
     for name in ("box", "axes"):
         s = StiffnessSettings(moment_set=name)
         ms = bench(lambda s=s: worst_deflections(design, s, grid), args.repeats)
-        print(f"worst_deflections ({name}), {len(grid)} orientations: median {ms:.2f} ms")
+        print(f"worst_deflections ({name}), {len(grid)} orientations: median {ms:.2f} ms (target <= 2 ms)")
     s = StiffnessSettings()
     print(
         f"strength_constraints, {len(grid)} orientations: median "
