@@ -41,6 +41,16 @@ def stored_reference(path: Path) -> list[list[float]]:
     return [[float(p[k]) for k in NAMES] for p in doc.get("reference_front", [])]
 
 
+def _json_rows(doc: dict) -> str:
+    """``doc`` as indented JSON with each design of the fronts on one line."""
+    head = {k: v for k, v in doc.items() if k not in ("front_F", "front_X")}
+    text = json.dumps(head, indent=1)[:-2]
+    for key in ("front_F", "front_X"):
+        rows = ",\n  ".join(json.dumps(r) for r in doc[key])
+        text += f',\n "{key}": [\n  {rows}\n ]'
+    return text + "\n}\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="*", help="run files of benchmarks/seed_robustness.py")
@@ -117,7 +127,7 @@ def main() -> None:
         "front_F": F[order].tolist(),
         "front_X": front_X[order].tolist(),
     }
-    atomic_write_text(out, json.dumps(doc, indent=1) + "\n")
+    atomic_write_text(out, _json_rows(doc))
     print(f"best front known: HV {doc['hv']:.5f}, {len(F)} designs -> {out}")
 
 

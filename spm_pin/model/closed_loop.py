@@ -5,20 +5,25 @@ The only module of spm_pin that calls Pinocchio's constraint API (pin 4.1).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
-
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from ..kinematics.ik import ETA, u_axes, v_axes, w_axes
-from ..kinematics.orientation import rot_z
+from ..kinematics.ik import u_axes, v_axes, w_axes
 from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
-from .tree import JOINT_KINDS, TreeParameters, joint_angles, joint_name, proximal_link, stub_inertia
+from .closure import ClosureResidual, closure_residual
+from .tree import (
+    JOINT_KINDS,
+    TreeParameters,
+    joint_angles,
+    joint_name,
+    platform_split_model,
+    proximal_link,
+    stub_inertia,
+)
 
-__all__ = ["DEFAULT_BAUMGARTE", "DEFAULT_PROXIMAL", "ClosureResidual", "closure_residual", "SpmModel"]
+__all__ = ["DEFAULT_BAUMGARTE", "DEFAULT_PROXIMAL", "SpmModel"]
 
 Array = NDArray[np.float64]
 
@@ -28,46 +33,6 @@ DEFAULT_BAUMGARTE: tuple[float, float] = (400.0, 40.0)
 
 
 DEFAULT_PROXIMAL: tuple[float, float, int] = (1e-12, 1e-8, 20)
-
-
-@dataclass(frozen=True)
-class ClosureResidual:
-    """Loop-closure error of n configurations (legs 2 and 3 welded to the platform).
-
-    Attributes:
-        position: (n, 2) distance between ``closure{i}_stub`` and ``closure{i}_platform`` [m].
-        rotation: (n, 2) angle of their relative rotation [rad].
-    """
-
-    position: Array
-    rotation: Array
-
-    @property
-    def max_position(self) -> float:
-        """Largest position error [m]."""
-        return float(np.max(self.position)) if self.position.size else 0.0
-
-    @property
-    def max_rotation(self) -> float:
-        """Largest rotation error [rad]."""
-        return float(np.max(self.rotation)) if self.rotation.size else 0.0
-
-
-def closure_residual(
-    model: pin.Model, data: pin.Data, closure_frames: Sequence[tuple[int, int]], q: ArrayLike
-) -> ClosureResidual:
-    """Distance [m] and relative rotation angle [rad] between each pair (stub frame, platform frame) of
-    ``closure_frames`` at configurations q (n, nq) of ``model`` (the URDF or the programmatic one)."""
-    qs = np.atleast_2d(np.asarray(q, dtype=float))
-    pos = np.empty((qs.shape[0], len(closure_frames)))
-    rot = np.empty_like(pos)
-    for k, qk in enumerate(qs):
-        pin.framesForwardKinematics(model, data, qk)
-        for c, (f_stub, f_plat) in enumerate(closure_frames):
-            rel = data.oMf[f_stub].actInv(data.oMf[f_plat])
-            pos[k, c] = np.linalg.norm(rel.translation)
-            rot[k, c] = np.linalg.norm(pin.log3(rel.rotation))
-    return ClosureResidual(pos, rot)
 
 
 class SpmModel:
@@ -258,19 +223,7 @@ class SpmModel:
     def _forward_dynamics_model(self) -> tuple[pin.Model, pin.Data, pin.StdVec_RigidConstraintData]:
         if self._fd is None:
             _ = self.constraint_datas  # sets the Baumgarte gains of the constraint models
-            # Forward-dynamics copy: the platform inertia split in thirds over leg1_xi (platform) and the two
-            # stubs (rotated into the stub frames Q Rz(eta_i)). Exact for the closed mechanism (the welded
-            # bodies move together) and it makes the tree's mass matrix positive definite, which
-            # constraintDynamics needs: with massless stubs M has a zero diagonal entry and it returns NaN.
-            fd_model = pin.Model(self.model)
-            plat = self.model.inertias[self.platform_joint]
-            third = pin.Inertia(plat.mass / 3.0, plat.lever.copy(), plat.inertia / 3.0)
-            fd_model.inertias[self.platform_joint] = third
-            for leg, eta in ((1, ETA[1]), (2, ETA[2])):
-                stub = int(self.joint_ids[leg, 2])  # negligible stub inertia (inertia.STUB_MASS) plus a third
-                fd_model.inertias[stub] = self.model.inertias[stub] + pin.SE3(rot_z(-float(eta)), np.zeros(3)).act(
-                    third
-                )
+            fd_model = platform_split_model(self.model, self.platform_joint, self.joint_ids[1:, 2])
             fd_data = fd_model.createData()
             fd_datas = pin.StdVec_RigidConstraintData()
             for cm in self.constraint_models:

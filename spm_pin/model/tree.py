@@ -30,6 +30,7 @@ __all__ = [
     "LegGeometry",
     "TreeParameters",
     "stub_inertia",
+    "platform_split_model",
 ]
 
 Array = NDArray[np.float64]
@@ -95,3 +96,22 @@ class TreeParameters:
 def stub_inertia() -> pin.Inertia:
     """The negligible inertia of a stub body (COM at O), the same as in the URDF template."""
     return pin.Inertia(STUB_MASS, np.zeros(3), STUB_INERTIA * np.eye(3))
+
+
+def platform_split_model(model: pin.Model, platform_joint: int, stub_joints: NDArray[np.int_]) -> pin.Model:
+    """A copy of ``model`` for forward dynamics: the platform's inertia split in thirds over
+    ``platform_joint`` (leg1_xi) and the stubs of legs 2 and 3 (``stub_joints``, rotated into the stub
+    frames Q Rz(eta_i)).
+
+    Exact for the closed mechanism (the welded bodies move together), and it makes the tree's mass matrix
+    positive definite, which ``constraintDynamics`` needs: with massless stubs M has a zero diagonal entry
+    and it returns NaN.
+    """
+    fd_model = pin.Model(model)
+    plat = model.inertias[platform_joint]
+    third = pin.Inertia(plat.mass / 3.0, plat.lever.copy(), plat.inertia / 3.0)
+    fd_model.inertias[platform_joint] = third
+    for stub, eta in zip(stub_joints, ETA[1:], strict=True):
+        stub = int(stub)  # negligible stub inertia (inertia.STUB_MASS) plus a third
+        fd_model.inertias[stub] = model.inertias[stub] + pin.SE3(rot_z(-float(eta)), np.zeros(3)).act(third)
+    return fd_model

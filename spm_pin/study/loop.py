@@ -64,6 +64,47 @@ ProgressFn = Callable[[StudyState, float], None]
 CHECKPOINT_INTERVAL_S = 2.0
 
 
+class _Checkpoints:
+    """The checkpoints of a run: each completed step is captured, and written when the run is complete, when
+    :data:`CHECKPOINT_INTERVAL_S` has passed since the last write, or when :meth:`flush` is called."""
+
+    def __init__(self, out: Path) -> None:
+        self.out = out
+        self.pending: Snapshot | None = None
+        self.last_write = time.perf_counter()
+
+    def capture(self, state: StudyState) -> None:
+        """Capture ``state`` after a completed step; write it if due."""
+        self.pending = snapshot(state)
+        if state.complete or time.perf_counter() - self.last_write >= CHECKPOINT_INTERVAL_S:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the last captured step, if not written yet."""
+        if self.pending is not None:
+            snap, self.pending = self.pending, None
+            write_snapshot(self.out, snap)
+            self.last_write = time.perf_counter()
+
+
+def _evaluated(run: Callable[[], Any], state: StudyState, out: Path) -> Any:
+    """``run()``, with a backend failure turned into a one-line error that says how to resume."""
+    try:
+        return run()
+    except BackendError as err:
+        raise SpmError(
+            f"{err}; the checkpoint of generation {state.generation} is kept: resume with: spm-pin study resume {out}"
+        ) from None
+
+
+def _add_evaluations(state: StudyState, generation: int, X: np.ndarray, evals: list[Evaluation]) -> None:
+    """Append the evaluations to the history (as ``generation``) and update the archive from them."""
+    first_new = state.history.shape[0]
+    rows = _history_rows(generation, X, evals).reshape(-1, state.history.shape[1])
+    state.history = np.concatenate([state.history, rows])
+    state.archive = update_archive(state.history, state.archive, first_new)
+
+
 def run_generations(
     state: StudyState,
     config: StudyConfig,
@@ -81,90 +122,59 @@ def run_generations(
     that of the last completed generation.
     """
     algorithm = state.algorithm
+    settings = config.algorithm
     pymoo_eval = PymooEvaluator()
     t_start = time.perf_counter() - state.wall_time
-    pending: Snapshot | None = None
-    last_write = time.perf_counter()
+    checkpoints = _Checkpoints(out)
+
+    def completed_step() -> None:
+        state.wall_time = time.perf_counter() - t_start
+        checkpoints.capture(state)
+        if progress is not None:
+            progress(state, state.wall_time)
+
     try:
         while algorithm.has_next():
             if stop_after is not None and state.generation >= stop_after:
                 raise StudyInterrupted(state.generation, out)
             pop = algorithm.ask()
             if pop is None:  # pymoo ends a search whose mating yields no new distinct design: on to the polish
-                state.complete = state.polish_done >= config.algorithm.polish_sweeps
-                state.wall_time = time.perf_counter() - t_start
-                pending = snapshot(state)
-                if progress is not None:
-                    progress(state, state.wall_time)
+                state.complete = state.polish_done >= settings.polish_sweeps
+                completed_step()
                 break
             X = np.asarray(pop.get("X"), dtype=float)
-            try:
-                evals = backend.map(X)
-            except BackendError as err:
-                raise SpmError(
-                    f"{err}; the checkpoint of generation {state.generation} is kept: resume with: "
-                    f"spm-pin study resume {out}"
-                ) from None
+            evals = _evaluated(lambda: backend.map(X), state, out)  # noqa: B023 - called at once
             F = np.array([[e.mass, e.mgci] for e in evals], dtype=float)
             G = np.array([e.active_constraint_vector() for e in evals], dtype=float).reshape(len(evals), -1)
             pymoo_eval.eval(StaticProblem(algorithm.problem, F=F, G=G), pop)
             algorithm.tell(infills=pop)
             state.generation += 1
-            first_new = state.history.shape[0]
-            state.history = np.concatenate([state.history, _history_rows(state.generation, X, evals)])
-            state.archive = update_archive(state.history, state.archive, first_new)
+            _add_evaluations(state, state.generation, X, evals)
             state.hv.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
             state.hv_population.append(hypervolume(front_objectives(algorithm), config.hv_reference))
             state.feasible_fraction.append(float(np.mean([e.feasible for e in evals])) if evals else 0.0)
-            state.wall_time = time.perf_counter() - t_start
-            state.complete = not algorithm.has_next() and state.polish_done >= config.algorithm.polish_sweeps
-            pending = snapshot(state)
-            if state.complete or time.perf_counter() - last_write >= CHECKPOINT_INTERVAL_S:
-                snap, pending = pending, None
-                write_snapshot(out, snap)
-                last_write = time.perf_counter()
-            if progress is not None:
-                progress(state, state.wall_time)
+            state.complete = not algorithm.has_next() and state.polish_done >= settings.polish_sweeps
+            completed_step()
         problem = PolishProblem(config.bounds, config.evaluation.constraints.R0, not config.template.is_coaxial)
-        settings = config.algorithm
         while state.polish_done < settings.polish_sweeps:
-            step = settings.polish_step_deg * SHRINK**state.polish_done
             starts = sweep_candidates(
                 state.history,
                 state.archive,
                 problem,
                 settings.polish_points,
-                step,
+                settings.polish_step_deg * SHRINK**state.polish_done,
                 reach=settings.polish_step_deg,
                 twins=state.polish_done == 0,
             )
-            try:
-                X, evals = polish_sweep(starts, problem, backend.map)
-            except BackendError as err:
-                raise SpmError(
-                    f"{err}; the checkpoint of generation {state.generation} is kept: resume with: "
-                    f"spm-pin study resume {out}"
-                ) from None
+            X, evals = _evaluated(lambda: polish_sweep(starts, problem, backend.map), state, out)  # noqa: B023
             state.polish_done += 1
-            first_new = state.history.shape[0]
-            rows = _history_rows(state.generation + state.polish_done, X, evals)
-            state.history = np.concatenate([state.history, rows.reshape(-1, state.history.shape[1])])
-            state.archive = update_archive(state.history, state.archive, first_new)
+            _add_evaluations(state, state.generation + state.polish_done, X, evals)
             state.hv_polish.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
             state.polish_evaluations += len(evals)
-            state.wall_time = time.perf_counter() - t_start
             state.complete = state.polish_done >= settings.polish_sweeps
-            pending = snapshot(state)
-            if state.complete or time.perf_counter() - last_write >= CHECKPOINT_INTERVAL_S:
-                snap, pending = pending, None
-                write_snapshot(out, snap)
-                last_write = time.perf_counter()
-            if progress is not None:
-                progress(state, state.wall_time)
+            completed_step()
     except KeyboardInterrupt:
         raise StudyInterrupted(state.generation, out) from None
     finally:
-        if pending is not None:
-            snap, pending = pending, None
-            write_snapshot(out, snap)
+        checkpoints.flush()
     return state

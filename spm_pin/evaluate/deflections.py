@@ -1,0 +1,85 @@
+"""The worst deflections over the workspace grid (paper Eqs. 27, 28) as the evaluation computes them, with the
+grid's symmetry classes: the compliance once per class, rotated to every grid point.
+
+For a coaxial SPM, rotating the whole mechanism by g about z maps Q to Rz(g) Q and the compliance about O to
+diag(Rz, Rz) C diag(Rz, Rz)^T, while the moment box stays fixed in the base frame; the worst case over the
+box is then taken at each grid point (a general SPM has one class per point). ``tests/test_evaluate.py``
+checks the result against :func:`spm_pin.stiffness.worst_deflections` on the full grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..design import Design
+from ..kinematics.ik import IKResult
+from ..peaks import first_peak
+from ..stiffness.settings import StiffnessSettings
+from ..stiffness.vjm import cartesian_compliance, mechanism_stiffness, solve_spd
+from .symmetry import GridReduction
+
+__all__ = ["grid_deflections"]
+
+Array = NDArray[np.float64]
+
+
+def grid_deflections(
+    design: Design,
+    st: StiffnessSettings,
+    red: GridReduction,
+    grid: Array,
+    class_ik: IKResult | None = None,
+) -> tuple[Array, Array, Array, Array]:
+    """Worst deflections of a reachable ``design`` over the ``grid`` (n, 3) [rad] of the classes ``red``.
+
+    Without ``class_ik`` the compliance comes from :func:`spm_pin.stiffness.cartesian_compliance` (its own IK)
+    and is rotated with ``einsum`` (the slow path); with ``class_ik``, the IK of the classes'
+    representatives, the stiffness is assembled from it and the rotation is written out in components.
+
+    Returns:
+        translation_m (3,), rotation_rad (3,), orientation of the largest translation and of the largest
+        rotation (phi, tilt, sigma) [rad].
+    """
+    if class_ik is None:
+        C = cartesian_compliance(design, st, red.reduced, check_reachable=False)
+        Cm = C[:, :, 3:][red.class_of_point]  # (n, 6, 3): K^-1 [0; I] of the representative
+        Rz = red.rot_of_point
+        D = np.empty_like(Cm)
+        D[:, :3] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, :3], Rz, optimize=False)
+        D[:, 3:] = np.einsum("nij,njk,nlk->nil", Rz, Cm[:, 3:], Rz, optimize=False)
+        weighted = np.abs(D) * np.asarray(st.moment_box)
+        per_point = weighted.sum(axis=-1) if st.moment_set == "box" else weighted.max(axis=-1)  # (n, 6)
+        worst = per_point.max(axis=0)
+        t_row, r_row = per_point[:, :3].max(axis=1), per_point[:, 3:].max(axis=1)
+    else:
+        P = _worst_per_point(design, st, red, class_ik)  # (6, n)
+        worst = P.max(axis=1)
+        t_row = np.maximum(np.maximum(P[0], P[1]), P[2])
+        r_row = np.maximum(np.maximum(P[3], P[4]), P[5])
+    k_t = first_peak(t_row)  # the first point of a tie (grid symmetry)
+    k_r = first_peak(r_row)
+    return worst[:3], worst[3:], grid[k_t], grid[k_r]
+
+
+def _worst_per_point(design: Design, st: StiffnessSettings, red: GridReduction, class_ik: IKResult) -> Array:
+    """The worst |deflection| of each component over the moment box at every grid point, (6, n), from the
+    classes' IK: K (Eq. B.1) per class, K^-1 [0; I], then diag(Rz, Rz) C Rz^T to every grid point with
+    c = cos g, s = sin g written out, point-major arrays (numpy's reductions over axes of length 3 cost
+    more than the arithmetic)."""
+    K = mechanism_stiffness(design, st, class_ik.v, class_ik.w)
+    rhs = np.zeros(K.shape[:-2] + (6, 3))
+    rhs[:, 3:, :] = np.eye(3)
+    Cm = solve_spd(K, rhs)  # (m, 6, 3): K^-1 [0; I] (Eq. 27)
+    n = red.class_of_point.shape[0]
+    M = np.ascontiguousarray(Cm.transpose(1, 2, 0))[:, :, red.class_of_point].reshape(2, 3, 3, n)
+    c, s = red.rot_of_point[:, 0, 0], red.rot_of_point[:, 1, 0]
+    m0, m1, m2 = (float(v) for v in st.moment_box)
+    out = np.empty((2, 3, n))
+    T0, T1, T2 = c * M[:, 0] - s * M[:, 1], s * M[:, 0] + c * M[:, 1], M[:, 2]  # rows of Rz M, (2, 3, n)
+    for r, Tr in enumerate((T0, T1, T2)):  # (Rz M Rz^T)[r, :] and its worst case over the box
+        d0 = np.abs(c * Tr[:, 0] - s * Tr[:, 1]) * m0
+        d1 = np.abs(s * Tr[:, 0] + c * Tr[:, 1]) * m1
+        d2 = np.abs(Tr[:, 2]) * m2
+        out[:, r] = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
+    return out.reshape(6, n)
