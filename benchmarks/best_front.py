@@ -1,13 +1,16 @@
 """The best front known of the paper's study: fronts from many runs, merged, re-evaluated and polished long.
 
-    .venv/bin/python benchmarks/best_front.py [FRONTS.json ...] [--sweeps 10] [--points 80] [--workers 2]
+    .venv/bin/python benchmarks/best_front.py [FRONTS.json ...] [--levels 48] [--solve-evaluations 120]
+                                              [--sweeps 10] [--points 80] [--workers 2]
                                               [--out benchmarks/best_front.json]
 
 Sources: the reference fronts stored in benchmarks/convergence.json and convergence_single_population.json
 (40 x 1000 runs of earlier searches), the previous best front (``--out``, if it exists) and the fronts of the
 run files given (written by benchmarks/seed_robustness.py). Every design is evaluated again with the current
-spm_pin (so the front is that of today's model), the feasible non-dominated ones form an archive, and the
-study's polish (spm_pin/study/polish.py) runs ``--sweeps`` sweeps from ``--points`` designs on it. The result,
+spm_pin (so the front is that of today's model), the feasible non-dominated ones form an archive; the study's
+local solves (spm_pin/study/solves.py: the anchors, then ``--levels`` levels of the MGCI, each for at most
+``--solve-evaluations``) and its polish (spm_pin/study/polish.py: ``--sweeps`` sweeps from ``--points``
+designs) run on it. The result,
 its hypervolume (reference point of the study config) and how it was obtained are written to ``--out`` (JSON,
 atomically). Every ratio in docs/validation.md, 'Convergence' is against this file's ``hv``; when a new method
 finds a better front, the reference moves up and the older ratios go down.
@@ -28,6 +31,7 @@ from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.study import archive_objectives, hypervolume, make_backend, non_dominated, update_archive
 from spm_pin.study.loop import _history_rows
 from spm_pin.study.polish import SHRINK, PolishProblem, polish_sweep, sweep_candidates
+from spm_pin.study.solves import anchor_solves, level_solves, run_solves
 
 ROOT = Path(__file__).resolve().parent.parent
 NAMES = ("alpha1", "alpha2", "beta", "a", "R")
@@ -55,6 +59,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="*", help="run files of benchmarks/seed_robustness.py")
     parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
+    parser.add_argument("--levels", type=int, default=48, help="levels of the MGCI of the local solves")
+    parser.add_argument("--solve-evaluations", type=int, default=120, help="evaluations of one solve at most")
     parser.add_argument("--sweeps", type=int, default=10)
     parser.add_argument("--points", type=int, default=80)
     parser.add_argument("--step", type=float, default=1.0, help="the first sweep's step [deg]")
@@ -96,13 +102,22 @@ def main() -> None:
         archive = update_archive(history, np.zeros(0, dtype=np.int64), 0)
         hv_merged = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
         print(f"{len(Xa)} designs merged, {len(archive)} non-dominated feasible: HV {hv_merged:.5f}")
+        n_solve = 0
+        for k, solves in enumerate((anchor_solves, lambda h, a, n: level_solves(h, a, n, args.levels))):
+            Xs, ev = run_solves(solves(history, archive, 5), cfg.bounds, backend.map, args.solve_evaluations)
+            first = history.shape[0]
+            history = np.concatenate([history, _history_rows(k + 1, Xs, ev).reshape(-1, history.shape[1])])
+            archive = update_archive(history, archive, first)
+            n_solve += len(ev)
+            hv = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
+            print(f"local solves, round {k + 1}: HV {hv:.5f}, {len(archive)} designs, {n_solve} evaluations")
         problem = PolishProblem(cfg.bounds, cfg.evaluation.constraints.R0, not cfg.template.is_coaxial)
         n_polish = 0
         for k in range(args.sweeps):
             starts = sweep_candidates(history, archive, problem, args.points, args.step * SHRINK**k)
             Xp, ev = polish_sweep(starts, problem, backend.map)
             first = history.shape[0]
-            history = np.concatenate([history, _history_rows(k + 1, Xp, ev).reshape(-1, history.shape[1])])
+            history = np.concatenate([history, _history_rows(k + 3, Xp, ev).reshape(-1, history.shape[1])])
             archive = update_archive(history, archive, first)
             n_polish += len(ev)
             hv = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
@@ -117,11 +132,13 @@ def main() -> None:
         "date": date.today().isoformat(),
         "command": "python benchmarks/best_front.py "
         + " ".join(args.runs)
+        + f" --levels {args.levels} --solve-evaluations {args.solve_evaluations}"
         + f" --sweeps {args.sweeps} --points {args.points} --step {args.step}",
         "hv_reference_point": list(cfg.hv_reference),
         "hv": hypervolume(F, cfg.hv_reference),
         "hv_merged_before_polish": hv_merged,
         "sources": sources,
+        "solve_evaluations": n_solve,
         "polish_evaluations": n_polish,
         "wall_s": time.perf_counter() - t0,
         "front_F": F[order].tolist(),

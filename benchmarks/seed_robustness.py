@@ -13,7 +13,8 @@ both families (alpha1 <= 90 and > 90 deg) and the wall times.
 
 The seeds ``random20`` were drawn once, on 2026-12-20, before any run of this benchmark, with Python's
 ``secrets.randbelow(10**9)`` twenty times (printed, then copied here); ``1-20`` are the seeds the search was
-tuned on in earlier sessions.
+tuned on in earlier sessions. ``random20b`` were drawn the same way later that day, after the local solves
+(spm_pin/study/solves.py) had been tried on six seeds of the other two sets and before any run with them.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import multiprocessing
 import statistics
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -44,10 +46,20 @@ RANDOM20 = (
 )  # fmt: skip
 
 
+#: drawn the same way on 2026-12-20, after the local solves were built and tuned on six seeds of RANDOM20 and
+#: 1-20, before any run with them: the seeds the shipped search was not tuned on
+RANDOM20B = (
+    415511102, 154392350, 161792463, 382926583, 488073164, 249655380, 120711746, 353638195, 108884634, 149778236,
+    559385850, 522523951, 703558401, 476199800, 431120528, 913380298, 313229915, 880220026, 691480044, 561128884,
+)  # fmt: skip
+
+
 def parse_seeds(text: str) -> list[int]:
     """``random20``, ``A-B`` (inclusive) or a comma-separated list."""
     if text == "random20":
         return list(RANDOM20)
+    if text == "random20b":
+        return list(RANDOM20B)
     if "-" in text:
         a, b = (int(v) for v in text.split("-"))
         return list(range(a, b + 1))
@@ -56,10 +68,11 @@ def parse_seeds(text: str) -> list[int]:
 
 def one_run(args: tuple[str, int, str]) -> dict[str, Any]:
     """One study run: its archive's objectives and variables, hypervolume, evaluations, wall time."""
-    config_path, seed, preset = args
+    config_path, seed, preset, overrides = args
     cfg = StudyConfig.from_file(config_path)
-    # a preset replaces the file's search keys: the preset's values and the defaults
-    algorithm = AlgorithmSettings.from_table({"preset": preset}) if preset else cfg.algorithm
+    # a preset replaces the file's search keys: the preset's values and the defaults; --set overrides keys
+    table = {"preset": preset} if preset else dict(cfg.raw.get("algorithm", {}))
+    algorithm = AlgorithmSettings.from_table({**table, **overrides})
     cfg = dataclasses.replace(cfg, seed=seed, parallel=ParallelSettings(workers=1), algorithm=algorithm)
     backend = make_backend(cfg.evaluation, cfg.template, cfg.parallel)
     t0 = time.perf_counter()
@@ -75,6 +88,8 @@ def one_run(args: tuple[str, int, str]) -> dict[str, Any]:
         "hv": state.final_hypervolume,
         "hv_after_generations": state.hv[-1] if state.hv else 0.0,
         "evaluations": state.n_evaluations,
+        "hv_after_solves": state.hv_solves[-1] if state.hv_solves else None,
+        "solve_evaluations": state.solve_evaluations,
         "polish_evaluations": state.polish_evaluations,
         "wall_s": wall,
         "front_F": F.tolist(),
@@ -87,13 +102,15 @@ def cmd_run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(args.jobs) as pool:
-        runs = pool.map(one_run, [(args.config, s, args.preset) for s in seeds], chunksize=1)
+        overrides = dict(parse_setting(v) for v in args.set)
+        runs = pool.map(one_run, [(args.config, s, args.preset, overrides) for s in seeds], chunksize=1)
     cfg = StudyConfig.from_file(args.config)
     config = Path(args.config).resolve()
     shown = str(config.relative_to(ROOT)) if config.is_relative_to(ROOT) else config.name
     doc = {
         "command": f"python benchmarks/seed_robustness.py run --config {shown} --seeds {args.seeds}"
         + (f" --preset {args.preset}" if args.preset else "")
+        + "".join(f" --set {v}" for v in args.set)
         + f" --jobs {args.jobs} --out {Path(args.out).name}",
         "config": shown,
         "preset": args.preset or cfg.algorithm.preset,
@@ -106,6 +123,12 @@ def cmd_run(args: argparse.Namespace) -> None:
     atomic_write_text(args.out, json.dumps(doc, indent=1) + "\n")
     for r in runs:
         print(f"seed {r['seed']:>10d}: HV {r['hv']:.5f} ({r['evaluations']} evaluations, {r['wall_s']:.1f} s)")
+
+
+def parse_setting(text: str) -> tuple[str, Any]:
+    """``key=value`` of an [algorithm] key, the value read as TOML (``solve_levels=8``)."""
+    key, _, value = text.partition("=")
+    return key.strip(), tomllib.loads(f"v = {value}")["v"]
 
 
 def both_families(X: np.ndarray) -> bool:
@@ -149,6 +172,7 @@ def main() -> None:
     run.add_argument("--seeds", default="random20")
     run.add_argument("--preset", default="", help="replace the config's search by this preset (e.g. paper)")
     run.add_argument("--jobs", type=int, default=2)
+    run.add_argument("--set", action="append", default=[], help="an [algorithm] key=value (TOML value); repeatable")
     run.add_argument("--out", required=True)
     run.set_defaults(func=cmd_run)
     rep = sub.add_parser("report")

@@ -37,6 +37,7 @@ beta = [60.0, 90.0]
 population = 8
 generations = 3
 polish_sweeps = 0
+solve_levels = 0
 
 [workspace]
 n_phi = 4
@@ -338,7 +339,8 @@ def test_quick_study_runs_end_to_end(tmp_path: Path) -> None:
     assert cli.main(["study", "run", str(cfg), "--out", str(tmp_path / "q"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "q" / "summary.json").read_text())
     assert summary["complete"] and summary["search_evaluations"] == 16 * 15
-    assert summary["polish_evaluations"] > 0 and summary["evaluations"] == 16 * 15 + summary["polish_evaluations"]
+    assert summary["polish_evaluations"] > 0 and summary["solve_evaluations"] > 0
+    assert summary["evaluations"] == 16 * 15 + summary["solve_evaluations"] + summary["polish_evaluations"]
     assert summary["pareto_feasible"] and summary["pareto_size"] >= 1
 
 

@@ -130,7 +130,11 @@ def _status(state: StudyState) -> str:
     )
     feasible = f"{100 * state.feasible_fraction[-1]:5.1f}%" if state.feasible_fraction else "    -"
     hv = f"{state.final_hypervolume:.4f}" if state.hv else "-"
-    polish = f"  polish sweep {state.polish_done}" if state.polish_done else ""
+    polish = (
+        f"  polish sweep {state.polish_done}"
+        if state.polish_done
+        else (f"  local solves {state.solves_done}/2" if state.solves_done else "")
+    )
     return f"evals {state.n_evaluations:6d}  feasible {feasible}  {best}  HV {hv}{polish}"
 
 
@@ -251,6 +255,8 @@ def _search_keys(config: StudyConfig) -> dict[str, Any]:
         "beta_face_fraction": a.beta_face_fraction,
         "mirror_prob": a.mirror_prob,
         "difference_prob": a.difference_prob,
+        "solve_levels": a.solve_levels,
+        "solve_evaluations": a.solve_evaluations,
         "polish_sweeps": a.polish_sweeps,
         "polish_points": a.polish_points,
         "polish_step_deg": a.polish_step_deg,
@@ -278,6 +284,9 @@ def _cmd_resume(args: argparse.Namespace) -> int:
         state.config_raw = {**state.config_raw, "algorithm": algorithm}  # kept by the next checkpoints
     if "polish_sweeps" not in state.config_raw.get("algorithm", {}):  # written before the polish: none, as it ran
         algorithm = {**state.config_raw.get("algorithm", {}), "polish_sweeps": 0}
+        state.config_raw = {**state.config_raw, "algorithm": algorithm}
+    if "solve_levels" not in state.config_raw.get("algorithm", {}):  # written before the solves: none, as it ran
+        algorithm = {**state.config_raw.get("algorithm", {}), "solve_levels": 0}
         state.config_raw = {**state.config_raw, "algorithm": algorithm}
     cfg = _apply_parallel_overrides(state.config_raw, args)
     config = StudyConfig.from_config(cfg, default_name=out.name)

@@ -90,7 +90,8 @@ class Bounds:
 
 
 #: [algorithm] preset: the defaults of the other keys (a key given in the file overrides its preset's).
-#: "paper": the plain NSGA-II of Table 3, 40 x 200, one population, no polish (docs/model.md, 'Search')
+#: "paper": the plain NSGA-II of Table 3, 40 x 200, one population, no local solves, no polish
+#: (docs/model.md, 'Search')
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "paper": {
@@ -100,6 +101,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "beta_face_fraction": 0.0,
         "difference_prob": 0.0,
         "mirror_prob": 0.0,
+        "solve_levels": 0,
         "polish_sweeps": 0,
     },
 }
@@ -107,8 +109,8 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 @dataclass(frozen=True)
 class AlgorithmSettings:
-    """NSGA-II parameters (Table 3), the study's additions and the polish; see the module docstring for their
-    meaning and ``PRESETS`` for ``preset``."""
+    """NSGA-II parameters (Table 3), the study's additions, the local solves and the polish; see the module
+    docstring for their meaning and ``PRESETS`` for ``preset``."""
 
     population: int = 40
     generations: int = 200
@@ -122,7 +124,9 @@ class AlgorithmSettings:
     difference_scale: tuple[float, float] = (0.2, 1.0)
     split_families: bool = True
     beta_face_fraction: float = 0.5
-    polish_sweeps: int = 6
+    solve_levels: int = 24
+    solve_evaluations: int = 60
+    polish_sweeps: int = 3
     polish_points: int = 40
     polish_step_deg: float = 1.0
     preset: str = "default"
@@ -146,6 +150,8 @@ class AlgorithmSettings:
                 "difference_scale",
                 "split_families",
                 "beta_face_fraction",
+                "solve_levels",
+                "solve_evaluations",
                 "polish_sweeps",
                 "polish_points",
                 "polish_step_deg",
@@ -187,7 +193,9 @@ class AlgorithmSettings:
             difference_scale=(scale[0], scale[1]),
             split_families=split,
             beta_face_fraction=get_float(table, "beta_face_fraction", where, 0.5, lo=0.0, hi=1.0),
-            polish_sweeps=get_int(table, "polish_sweeps", where, 6, lo=0, hi=100),
+            solve_levels=get_int(table, "solve_levels", where, 24, lo=0, hi=1000),
+            solve_evaluations=get_int(table, "solve_evaluations", where, 60, lo=10, hi=100_000),
+            polish_sweeps=get_int(table, "polish_sweeps", where, 3, lo=0, hi=100),
             polish_points=get_int(table, "polish_points", where, 40, lo=1, hi=10_000),
             polish_step_deg=get_float(table, "polish_step_deg", where, 1.0, lo=0.0, hi=45.0, lo_open=True),
             preset=preset,

@@ -1,4 +1,5 @@
-"""The multiobjective design study: search, backends, checkpoints, the loop, progress, front analysis."""
+"""The multiobjective design study: search, backends, checkpoints, the loop, the local solves and the polish,
+progress, front analysis."""
 
 from __future__ import annotations
 
@@ -9,10 +10,12 @@ from . import front as _front
 from . import legacy as _legacy
 from . import loop as _loop
 from . import operators as _operators
+from . import polish as _polish
 from . import problem as _problem
 from . import progress as _progress
 from . import search as _search
 from . import search_state as _search_state
+from . import solves as _solves
 from . import state as _state
 from .archive import *
 from .backends import *
@@ -21,10 +24,12 @@ from .front import *
 from .legacy import *
 from .loop import *
 from .operators import *
+from .polish import *
 from .problem import *
 from .progress import *
 from .search import *
 from .search_state import *
+from .solves import *
 from .state import *
 
 __all__ = [
@@ -40,4 +45,6 @@ __all__ = [
     *_loop.__all__,
     *_front.__all__,
     *_archive.__all__,
+    *_solves.__all__,
+    *_polish.__all__,
 ]

@@ -121,6 +121,9 @@ def snapshot(state: StudyState) -> Snapshot:
         "complete": bool(state.complete),
         "hv": [float(v) for v in state.hv],
         "hv_population": [float(v) for v in state.hv_population],
+        "solves_done": int(state.solves_done),
+        "hv_solves": [float(v) for v in state.hv_solves],
+        "solve_evaluations": int(state.solve_evaluations),
         "polish_done": int(state.polish_done),
         "hv_polish": [float(v) for v in state.hv_polish],
         "polish_evaluations": int(state.polish_evaluations),
@@ -222,6 +225,13 @@ def _load_json(path: Path, out: Path) -> StudyState:
         if len(hv_pop) != state.generation or not all(isinstance(v, int | float) for v in hv_pop):
             raise CheckpointDamaged(f"state.hv_population: {len(hv_pop)} values for {state.generation} generations")
         state.archive, state.hv_population = archive, [float(v) for v in hv_pop]
+        state.solves_done = checked_field(body, "solves_done", int, "state") if "solves_done" in body else 0
+        hv_solves = checked_field(body, "hv_solves", list, "state") if "hv_solves" in body else []
+        if len(hv_solves) != state.solves_done or not all(isinstance(v, int | float) for v in hv_solves):
+            raise CheckpointDamaged(f"state.hv_solves: {len(hv_solves)} values for {state.solves_done} rounds")
+        state.hv_solves = [float(v) for v in hv_solves]
+        if "solve_evaluations" in body:
+            state.solve_evaluations = checked_field(body, "solve_evaluations", int, "state")
         state.polish_done = checked_field(body, "polish_done", int, "state") if "polish_done" in body else 0
         hv_polish = checked_field(body, "hv_polish", list, "state") if "hv_polish" in body else []
         if len(hv_polish) != state.polish_done or not all(isinstance(v, int | float) for v in hv_polish):

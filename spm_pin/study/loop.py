@@ -19,6 +19,7 @@ from .archive import archive_objectives, hypervolume, update_archive
 from .backends import Backend, BackendError
 from .checkpoint import Snapshot, snapshot, write_snapshot
 from .polish import SHRINK, PolishProblem, polish_sweep, sweep_candidates
+from .solves import anchor_solves, level_solves, run_solves
 from .state import HISTORY_COLUMNS, StudyState
 
 __all__ = ["front_objectives", "StudyInterrupted", "ProgressFn", "run_generations", "CHECKPOINT_INTERVAL_S"]
@@ -113,8 +114,9 @@ def run_generations(
     progress: ProgressFn | None = None,
     stop_after: int | None = None,
 ) -> StudyState:
-    """Advance ``state`` to the last generation, then through the polish sweeps of ``[algorithm]
-    polish_sweeps`` (:mod:`spm_pin.study.polish`), checkpointing it (:data:`CHECKPOINT_INTERVAL_S`).
+    """Advance ``state`` to the last generation, then through the two rounds of local solves (with
+    ``[algorithm] solve_levels`` > 0, :mod:`spm_pin.study.solves`) and the polish sweeps of ``polish_sweeps``
+    (:mod:`spm_pin.study.polish`), checkpointing it after each step (:data:`CHECKPOINT_INTERVAL_S`).
 
     Raises :class:`StudyInterrupted` on Ctrl-C (the last completed generation's checkpoint is written) or
     once ``stop_after`` generations are complete, and :class:`SpmError` (saying how to resume) if the
@@ -123,6 +125,7 @@ def run_generations(
     """
     algorithm = state.algorithm
     settings = config.algorithm
+    rounds = 2 if settings.solve_levels > 0 else 0
     pymoo_eval = PymooEvaluator()
     t_start = time.perf_counter() - state.wall_time
     checkpoints = _Checkpoints(out)
@@ -139,7 +142,7 @@ def run_generations(
                 raise StudyInterrupted(state.generation, out)
             pop = algorithm.ask()
             if pop is None:  # pymoo ends a search whose mating yields no new distinct design: on to the polish
-                state.complete = state.polish_done >= settings.polish_sweeps
+                state.complete = state.solves_done >= rounds and state.polish_done >= settings.polish_sweeps
                 completed_step()
                 break
             X = np.asarray(pop.get("X"), dtype=float)
@@ -153,7 +156,26 @@ def run_generations(
             state.hv.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
             state.hv_population.append(hypervolume(front_objectives(algorithm), config.hv_reference))
             state.feasible_fraction.append(float(np.mean([e.feasible for e in evals])) if evals else 0.0)
-            state.complete = not algorithm.has_next() and state.polish_done >= settings.polish_sweeps
+            state.complete = (
+                not algorithm.has_next() and state.solves_done >= rounds and state.polish_done >= settings.polish_sweeps
+            )
+            completed_step()
+        nv = len(config.bounds.names)
+        while state.solves_done < rounds:
+            if state.solves_done == 0:
+                solves = anchor_solves(state.history, state.archive, nv)
+            else:
+                solves = level_solves(state.history, state.archive, nv, settings.solve_levels)
+            X, evals = _evaluated(
+                lambda: run_solves(solves, config.bounds, backend.map, settings.solve_evaluations),  # noqa: B023
+                state,
+                out,
+            )
+            state.solves_done += 1
+            _add_evaluations(state, state.generation + state.solves_done, X, evals)
+            state.hv_solves.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
+            state.solve_evaluations += len(evals)
+            state.complete = state.solves_done >= rounds and settings.polish_sweeps == 0
             completed_step()
         problem = PolishProblem(config.bounds, config.evaluation.constraints.R0, not config.template.is_coaxial)
         while state.polish_done < settings.polish_sweeps:
@@ -168,7 +190,7 @@ def run_generations(
             )
             X, evals = _evaluated(lambda: polish_sweep(starts, problem, backend.map), state, out)  # noqa: B023
             state.polish_done += 1
-            _add_evaluations(state, state.generation + state.polish_done, X, evals)
+            _add_evaluations(state, state.generation + state.solves_done + state.polish_done, X, evals)
             state.hv_polish.append(hypervolume(archive_objectives(state.history, state.archive), config.hv_reference))
             state.polish_evaluations += len(evals)
             state.complete = state.polish_done >= settings.polish_sweeps

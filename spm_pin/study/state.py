@@ -37,10 +37,11 @@ class StudyState:
         completed generations; history: (n_evals, len(HISTORY_COLUMNS)) array (NaN for an uncomputed
         constraint); archive: the history rows of the non-dominated feasible designs evaluated so far
         (:mod:`spm_pin.study.archive`); hv: the archive's hypervolume after each generation (never
-        decreasing); hv_population: that of the population's own front; polish_done, hv_polish,
-        polish_evaluations: the polish sweeps done after the generations, the archive's hypervolume after
-        each and their evaluations (:mod:`spm_pin.study.polish`; in the history with generation numbers
-        after the last one); wall_time: seconds spent so far;
+        decreasing); hv_population: that of the population's own front; solves_done, hv_solves,
+        solve_evaluations: the rounds of local solves done after the generations (0-2), the archive's
+        hypervolume after each and their evaluations (:mod:`spm_pin.study.solves`); polish_done, hv_polish,
+        polish_evaluations: the same for the polish sweeps that follow (:mod:`spm_pin.study.polish`); both in
+        the history with generation numbers after the last one; wall_time: seconds spent so far;
         complete: True
         once the last generation is done (or the search has ended early: pymoo ends an NSGA-II whose mating
         yields no new distinct design).
@@ -53,6 +54,9 @@ class StudyState:
     archive: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     hv: list[float] = field(default_factory=list)
     hv_population: list[float] = field(default_factory=list)
+    solves_done: int = 0
+    hv_solves: list[float] = field(default_factory=list)
+    solve_evaluations: int = 0
     polish_done: int = 0
     hv_polish: list[float] = field(default_factory=list)
     polish_evaluations: int = 0
@@ -62,9 +66,12 @@ class StudyState:
 
     @property
     def final_hypervolume(self) -> float:
-        """The archive's hypervolume now: after the last polish sweep, else after the last generation."""
+        """The archive's hypervolume now: after the last polish sweep, else the last round of solves, else the
+        last generation."""
         if self.hv_polish:
             return self.hv_polish[-1]
+        if self.hv_solves:
+            return self.hv_solves[-1]
         return self.hv[-1] if self.hv else 0.0
 
     @property
