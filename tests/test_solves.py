@@ -73,10 +73,11 @@ def test_the_solves_reach_the_closed_form_optima_together_and_as_each_would_alon
     assert first[: len(alone[0])] == [tuple(x) for x in alone[0]]
 
 
-def test_each_solve_keeps_its_budget_and_an_error_ends_the_round() -> None:
+def test_each_solve_keeps_its_budget_and_an_error_ends_the_round(monkeypatch: pytest.MonkeyPatch) -> None:
     solves = [Solve(np.array([2.5, 2.5]), None), Solve(np.array([2.0, 1.0]), None), Solve(np.array([1.0, 3.0]), 2.0)]
     X, _ = run_solves(solves, BOUNDS, _recording([]), max_evaluations=7)
-    assert 3 <= len(X) <= 3 * 7
+    alone = [len(run_solves([s], BOUNDS, _recording([]), max_evaluations=7)[0]) for s in solves]
+    assert all(4 <= n <= 7 for n in alone) and len(X) == sum(alone)
     before = threading.active_count()
     calls: list[int] = []
 
@@ -90,14 +91,21 @@ def test_each_solve_keeps_its_budget_and_an_error_ends_the_round() -> None:
         run_solves(solves, BOUNDS, failing, max_evaluations=50)
     assert threading.active_count() == before  # every solve's thread has ended
 
-    def bad_objective(X: np.ndarray) -> list[_Eval]:
-        out = [_Eval(x) for x in X]
-        out[0].mass = "heavy"  # type: ignore[assignment]
-        return out
+    import spm_pin.study.solves as solves_module
 
-    with pytest.raises(ValueError):  # an error inside a solve's thread reaches the caller
-        run_solves(solves[:1], BOUNDS, bad_objective, max_evaluations=50)
-    assert threading.active_count() == before
+    real = solves_module.minimize
+    for error in (ValueError("COBYLA failed"), SystemExit(3)):
+
+        def failing_solver(fun, x0, *args, error=error, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+            if x0[0] > 0.5:  # the first solve fails after one point; the others run to their end
+                fun(x0)
+                raise error
+            return real(fun, x0, *args, **kwargs)
+
+        monkeypatch.setattr(solves_module, "minimize", failing_solver)
+        with pytest.raises(type(error)):  # an error inside a solve's thread reaches the caller
+            run_solves(solves, BOUNDS, _recording([]), max_evaluations=50)
+        assert threading.active_count() == before
     assert run_solves([], BOUNDS, failing, 10)[0].shape == (0, 2)
 
 
@@ -136,7 +144,7 @@ def test_a_study_s_solves_add_feasible_non_dominated_designs_only_and_are_counte
     assert state.solves_done == 2 and state.polish_done == 0
     solve_rows = h[:, 0] > state.generation
     assert state.solve_evaluations == int(solve_rows.sum()) > 0
-    assert set(np.unique(h[solve_rows, 0])) <= {state.generation + 1.0, state.generation + 2.0}
+    assert set(np.unique(h[solve_rows, 0])) == {state.generation + 1.0, state.generation + 2.0}
     summary = json.loads((out / "summary.json").read_text())
     assert summary["solve_evaluations"] == state.solve_evaluations and summary["polish_evaluations"] == 0
     assert summary["search_evaluations"] == 8 * 4
@@ -183,6 +191,9 @@ def test_an_interrupted_round_of_solves_resumes_bit_for_bit(tmp_path: Path) -> N
     write_snapshot(bad, Snapshot({**snap.body, "hv_solves": snap.body["hv_solves"][:1]}, snap.arrays))
     with pytest.raises(SpmError, match="damaged checkpoint: state.hv_solves"):
         load_checkpoint(bad)
+    write_snapshot(bad, Snapshot({**snap.body, "solves_done": 3, "hv_solves": [1.0, 1.0, 1.0]}, snap.arrays))
+    with pytest.raises(SpmError, match=r"damaged checkpoint: state.solves_done: 3 rounds \(0-2"):
+        load_checkpoint(bad)
 
 
 def test_the_solve_keys() -> None:
@@ -210,5 +221,23 @@ def test_a_study_started_before_the_solves_resumes_without_them(tmp_path: Path) 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["solve_evaluations"] == 0 and summary["algorithm"]["solve_levels"] == 0
     fresh = tmp_path / "new"
-    assert cli.main(["study", "run", str(cfg), "--out", str(fresh), "--quiet"]) == 0  # today's default: solves
+    small = _write(tmp_path, text.replace("[algorithm]", "[algorithm]\nsolve_evaluations = 10"), "new.toml")
+    assert cli.main(["study", "run", str(small), "--out", str(fresh), "--quiet"]) == 0  # the default: solves
     assert json.loads((fresh / "summary.json").read_text())["solve_evaluations"] > 0
+
+
+def test_the_polish_follows_the_solves_in_the_history(tmp_path: Path) -> None:
+    """Rounds of solves G + 1, G + 2, then polish sweeps G + 3, G + 4; every row counted once."""
+    text = SOLVED.replace("polish_sweeps = 0", "polish_sweeps = 2\npolish_points = 3")
+    config = StudyConfig.from_config(tomllib.loads(text), "both")
+    state = new_state(config)
+    run_generations(
+        state, config, make_backend(config.evaluation, config.template, ParallelSettings(workers=1)), tmp_path
+    )
+    G, gen = state.generation, state.history[:, 0]
+    assert (state.solves_done, state.polish_done) == (2, 2) and state.complete
+    assert [int((gen == G + k).sum()) > 0 for k in (1, 2, 3, 4)] == [True] * 4 and gen.max() == G + 4
+    assert state.solve_evaluations == int(((gen > G) & (gen <= G + 2)).sum())
+    assert state.polish_evaluations == int((gen > G + 2).sum())
+    assert len(state.hv_solves) == 2 and len(state.hv_polish) == 2
+    assert state.final_hypervolume == state.hv_polish[-1] >= state.hv_solves[-1] >= state.hv[-1]

@@ -226,6 +226,8 @@ def _load_json(path: Path, out: Path) -> StudyState:
             raise CheckpointDamaged(f"state.hv_population: {len(hv_pop)} values for {state.generation} generations")
         state.archive, state.hv_population = archive, [float(v) for v in hv_pop]
         state.solves_done = checked_field(body, "solves_done", int, "state") if "solves_done" in body else 0
+        if not 0 <= state.solves_done <= 2 or (state.solves_done and "solve_evaluations" not in body):
+            raise CheckpointDamaged(f"state.solves_done: {state.solves_done} rounds (0-2, with their evaluations)")
         hv_solves = checked_field(body, "hv_solves", list, "state") if "hv_solves" in body else []
         if len(hv_solves) != state.solves_done or not all(isinstance(v, int | float) for v in hv_solves):
             raise CheckpointDamaged(f"state.hv_solves: {len(hv_solves)} values for {state.solves_done} rounds")

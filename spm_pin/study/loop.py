@@ -59,9 +59,10 @@ def _history_rows(generation: int, X: np.ndarray, evals: list[Evaluation]) -> np
 ProgressFn = Callable[[StudyState, float], None]
 
 
-#: the checkpoint is written at most this often [s] (and after the last generation, and whenever the
-#: study stops): writing it costs more than a generation of the paper's study; a generation not yet written
-#: is held in memory as a :class:`spm_pin.study.checkpoint.Snapshot` and written on any exit
+#: the checkpoint is written at most this often [s] (and after the study's last step, and whenever it
+#: stops): writing it costs more than a generation of the paper's study; a step (a generation, a round of
+#: solves, a polish sweep) not yet written is held in memory as a :class:`spm_pin.study.checkpoint.Snapshot`
+#: and written on any exit
 CHECKPOINT_INTERVAL_S = 2.0
 
 

@@ -43,7 +43,7 @@ RHOBEG = 0.02
 RHOEND = 1e-7
 #: the MGCI's bound is given to COBYLA as (MGCI - eps) times this, of the order of the compressed g
 MGCI_SCALE = 10.0
-#: a non-finite constraint value is given to COBYLA as this (a violation far beyond any other)
+#: a NaN or +inf constraint value is given to COBYLA as this (a violation far beyond any other); -inf as -this
 _NOT_FINITE = 1e3
 
 
@@ -168,6 +168,7 @@ def run_solves(
                 cache[key] = steps.ask(i, lo + (hi - lo) * np.clip(u, 0.0, 1.0))
             return cache[key]
 
+        error: BaseException | None = None
         try:
             u0 = np.clip((np.asarray(s.start, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
             minimize(
@@ -178,11 +179,12 @@ def run_solves(
                 bounds=[(0.0, 1.0)] * len(lo),
                 options={"rhobeg": RHOBEG, "tol": RHOEND, "maxiter": max(max_evaluations, len(lo) + 2)},
             )
-            steps.ended(i)
         except _Abort:
-            steps.ended(i)
-        except Exception as err:  # noqa: BLE001 - handed to the study's thread, which raises it
-            steps.ended(i, err)
+            pass
+        except BaseException as err:  # noqa: BLE001 - handed to the study's thread, which raises it
+            error = err
+        finally:
+            steps.ended(i, error)
 
     threads = [threading.Thread(target=thread, args=(i, s), daemon=True) for i, s in enumerate(solves)]
     try:
@@ -202,11 +204,18 @@ def run_solves(
                 mgci_max = solves[i].mgci_max
                 if mgci_max is not None:
                     g = np.append(g, MGCI_SCALE * (e.mgci - mgci_max))
-                answers[i] = (float(e.mass), np.where(np.isfinite(g), g, _NOT_FINITE))
+                answers[i] = (float(e.mass), np.nan_to_num(g, nan=_NOT_FINITE, posinf=_NOT_FINITE, neginf=-_NOT_FINITE))
             steps.answer(answers)
     finally:
-        steps.stop()
+        steps.stop()  # first: whatever interrupts what follows, no solve waits for an answer any more
+        interrupted = False
         for t in threads:
-            t.join()
+            while t.is_alive():
+                try:
+                    t.join()
+                except KeyboardInterrupt:  # a second Ctrl-C: the solves are ending; wait for them, then stop
+                    interrupted = True
+        if interrupted:
+            raise KeyboardInterrupt
     nv = len(lo)
     return (np.array(xs_all) if xs_all else np.zeros((0, nv))), ev_all

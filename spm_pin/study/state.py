@@ -43,8 +43,8 @@ class StudyState:
         polish_evaluations: the same for the polish sweeps that follow (:mod:`spm_pin.study.polish`); both in
         the history with generation numbers after the last one; wall_time: seconds spent so far;
         complete: True
-        once the last generation is done (or the search has ended early: pymoo ends an NSGA-II whose mating
-        yields no new distinct design).
+        once the last generation (or the search has ended early: pymoo ends an NSGA-II whose mating yields no
+        new distinct design), the rounds of solves and the polish sweeps are done.
     """
 
     config_raw: dict[str, Any]
