@@ -14,7 +14,9 @@ both families (alpha1 <= 90 and > 90 deg) and the wall times.
 The seeds ``random20`` were drawn once, on 2026-12-20, before any run of this benchmark, with Python's
 ``secrets.randbelow(10**9)`` twenty times (printed, then copied here); ``1-20`` are the seeds the search was
 tuned on in earlier sessions. ``random20b`` were drawn the same way later that day, after the local solves
-(spm_pin/study/solves.py) had been tried on six seeds of the other two sets and before any run with them.
+(spm_pin/study/solves.py) had been tried on six seeds of the other two sets and before any run with them;
+``random20c`` after a run of ``random20b`` had led to a change of the solves (three anchor starts a family),
+before any run with them: the seeds of the shipped search's headline figures.
 """
 
 from __future__ import annotations
@@ -54,12 +56,22 @@ RANDOM20B = (
 )  # fmt: skip
 
 
+#: drawn the same way on 2026-12-20, after RANDOM20B had shown one run whose light-end solve stalled at its
+#: start (which made the anchors start from three designs, not one), before any run with them
+RANDOM20C = (
+    728623335, 247204595, 725613573, 103768357, 145628119, 692040494, 865610101, 143603811, 53078697, 632734159,
+    789780455, 968983349, 150424724, 140180315, 703056763, 835763364, 237076532, 386704823, 797561339, 600995025,
+)  # fmt: skip
+
+
 def parse_seeds(text: str) -> list[int]:
     """``random20``, ``A-B`` (inclusive) or a comma-separated list."""
     if text == "random20":
         return list(RANDOM20)
     if text == "random20b":
         return list(RANDOM20B)
+    if text == "random20c":
+        return list(RANDOM20C)
     if "-" in text:
         a, b = (int(v) for v in text.split("-"))
         return list(range(a, b + 1))

@@ -22,7 +22,7 @@ from spm_pin.config.study import AlgorithmSettings, Bounds
 from spm_pin.errors import ConfigError, SpmError
 from spm_pin.study import StudyInterrupted, load_checkpoint, make_backend, new_state, run_generations
 from spm_pin.study.checkpoint import Snapshot, snapshot, write_snapshot
-from spm_pin.study.solves import Solve, anchor_solves, level_solves, run_solves
+from spm_pin.study.solves import ANCHOR_STARTS, Solve, anchor_solves, level_solves, run_solves
 
 #: a toy problem on two variables in [0.2, 3] x [0.2, 3]: mass = x + y, feasible where x y >= 1, MGCI = x
 BOUNDS = Bounds((0.2, 0.2), (3.0, 3.0), ("x", "y"))
@@ -110,8 +110,8 @@ def test_each_solve_keeps_its_budget_and_an_error_ends_the_round(monkeypatch: py
 
 
 def test_the_starts_of_the_rounds() -> None:
-    """Anchors: the lightest archived design of each family. Levels: eps evenly between the front's extreme
-    MGCI values, from the lightest archived design within eps."""
+    """Anchors: the ANCHOR_STARTS (3) lightest archived designs of each family. Levels: eps evenly between the
+    front's extreme MGCI values, from the lightest archived design within eps."""
     history = np.zeros((4, 2 + 5 + 2 + 8 + 1))
     history[:, 2:7] = [
         [60.0, 80.0, 90.0, 0.01, 0.2],
@@ -123,8 +123,8 @@ def test_the_starts_of_the_rounds() -> None:
     history[:, -1] = 1.0
     archive = np.arange(4)
     anchors = anchor_solves(history, archive, 5)
-    assert [s.mgci_max for s in anchors] == [None, None]
-    np.testing.assert_array_equal([s.start[0] for s in anchors], [62.0, 100.0])
+    assert ANCHOR_STARTS == 3 and [s.mgci_max for s in anchors] == [None] * 4
+    np.testing.assert_array_equal([s.start[0] for s in anchors], [62.0, 61.0, 60.0, 100.0])
     levels = level_solves(history, archive, 5, 3)
     np.testing.assert_allclose([s.mgci_max for s in levels], [0.15, 0.2, 0.25])
     np.testing.assert_array_equal([s.start[0] for s in levels], [100.0, 61.0, 61.0])

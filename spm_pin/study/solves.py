@@ -10,8 +10,9 @@ front are several at once: g1, g5 and, at the light end, g4 and beta at 90 deg).
 [0, 1] by their bounds; the constraints are the optimizer's view of g
 (:meth:`Evaluation.active_constraint_vector`) and (MGCI - eps) x :data:`MGCI_SCALE`.
 
-Two rounds: first the *anchors*, mass alone from the lightest archived design of each family (alpha1 <= 90
-and > 90 deg); then ``levels`` solves with eps evenly spaced between the MGCI of the front's two ends (after
+Two rounds: first the *anchors*, mass alone from the :data:`ANCHOR_STARTS` lightest archived designs of each
+family (alpha1 <= 90 and > 90 deg: several, because from a start beside the unassemblable region a solve can
+stall where it began; docs/history.md, 'The local solves (2026-12-20)'); then ``levels`` solves with eps evenly spaced between the MGCI of the front's two ends (after
 the anchors), each from the lightest archived design whose MGCI is within eps. The light end is where
 runs of the generations differ most (docs/history.md, 'The local solves (2026-12-20)').
 
@@ -35,8 +36,10 @@ from ..config.study import Bounds
 from ..evaluate.result import Evaluation
 from .archive import archive_objectives
 
-__all__ = ["RHOBEG", "MGCI_SCALE", "Solve", "anchor_solves", "level_solves", "run_solves"]
+__all__ = ["RHOBEG", "MGCI_SCALE", "ANCHOR_STARTS", "Solve", "anchor_solves", "level_solves", "run_solves"]
 
+#: the anchors of each family start from its this many lightest archived designs
+ANCHOR_STARTS = 3
 #: COBYLA's first trust-region radius, as a fraction of each variable's bound range (1.8 deg of alpha)
 RHOBEG = 0.02
 #: its last: the solve ends when its trust region is this small (or at its evaluation budget)
@@ -64,12 +67,12 @@ def _front(history: np.ndarray, archive: np.ndarray, n_var: int) -> tuple[np.nda
 
 
 def anchor_solves(history: np.ndarray, archive: np.ndarray, n_var: int) -> list[Solve]:
-    """Mass alone, from the lightest archived design of each family (alpha1 <= 90 deg, > 90 deg)."""
+    """Mass alone, from the :data:`ANCHOR_STARTS` lightest archived designs of each family (alpha1 <= 90 deg,
+    then > 90 deg), lightest first."""
     X, _ = _front(history, archive, n_var)
     out = []
     for family in (X[:, 0] <= 90.0, X[:, 0] > 90.0):
-        if family.any():
-            out.append(Solve(X[np.flatnonzero(family)[0]].copy(), None))
+        out += [Solve(X[k].copy(), None) for k in np.flatnonzero(family)[:ANCHOR_STARTS]]
     return out
 
 
