@@ -12,8 +12,8 @@ front are several at once: g1, g5 and, at the light end, g4 and beta at 90 deg).
 
 Two rounds: first the *anchors*, mass alone from the :data:`ANCHOR_STARTS` lightest archived designs of each
 family (alpha1 <= 90 and > 90 deg: several, because from a start beside the unassemblable region a solve can
-stall where it began; docs/history.md, 'The local solves (2026-12-20)'); then ``levels`` solves with eps evenly spaced between the MGCI of the front's two ends (after
-the anchors), each from the lightest archived design whose MGCI is within eps. The light end is where
+stall where it began); then ``levels`` solves with eps evenly spaced between the MGCI of the front's two ends
+(after the anchors), each from the lightest archived design whose MGCI is within eps. The light end is where
 runs of the generations differ most (docs/history.md, 'The local solves (2026-12-20)').
 
 The solves of a round run together in lock-step: each in a thread of its own that only waits, and whose
