@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..evaluate.settings import variable_names
+from ..peaks import TIE_RTOL
 from .archive import non_dominated_rows
 from .search import FAMILY_SPLIT_DEG
 
@@ -50,13 +51,21 @@ def select_designs(F: np.ndarray) -> list[SelectedDesign]:
     """ID-I (best MGCI), ID-II (knee), ID-III (lightest) of a front ``F`` (n, 2) = (mass, MGCI).
 
     See the module docstring for the knee. A front of one or two designs has no knee (and one design is
-    both extremes): each design is selected once, under its first role.
+    both extremes): each design is selected once, under its first role. An extreme is taken among the
+    designs within a relative ``TIE_RTOL`` (1e-9) of the best value, by the other objective: a front can hold
+    a design's kinematic twin (180 - alpha1, 180 - alpha2), whose MGCI is the same but for rounding and whose
+    mass is not.
     """
     F = np.asarray(F, dtype=float).reshape(-1, 2)
     if F.shape[0] == 0:
         return []
-    i_mgci = int(np.lexsort((F[:, 0], F[:, 1]))[0])
-    i_mass = int(np.lexsort((F[:, 1], F[:, 0]))[0])
+
+    def extreme(k: int) -> int:
+        best = F[:, k].min()
+        tied = np.flatnonzero(F[:, k] <= best + TIE_RTOL * abs(best))
+        return int(tied[np.lexsort((F[tied, k], F[tied, 1 - k]))[0]])
+
+    i_mgci, i_mass = extreme(1), extreme(0)
     lo, hi = F.min(axis=0), F.max(axis=0)
     span = np.where(hi > lo, hi - lo, 1.0)
     N = (F - lo) / span
