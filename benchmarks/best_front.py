@@ -102,25 +102,28 @@ def main() -> None:
         archive = update_archive(history, np.zeros(0, dtype=np.int64), 0)
         hv_merged = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
         print(f"{len(Xa)} designs merged, {len(archive)} non-dominated feasible: HV {hv_merged:.5f}")
+
+        def add(step: int, Xs: np.ndarray, ev: list) -> float:
+            """Append a step's evaluations to the history and the archive; the archive's hypervolume."""
+            nonlocal history, archive
+            first = history.shape[0]
+            history = np.concatenate([history, _history_rows(step, Xs, ev).reshape(-1, history.shape[1])])
+            archive = update_archive(history, archive, first)
+            return hypervolume(archive_objectives(history, archive), cfg.hv_reference)
+
         n_solve = 0
         for k, solves in enumerate((anchor_solves, lambda h, a, n: level_solves(h, a, n, args.levels))):
             Xs, ev = run_solves(solves(history, archive, 5), cfg.bounds, backend.map, args.solve_evaluations)
-            first = history.shape[0]
-            history = np.concatenate([history, _history_rows(k + 1, Xs, ev).reshape(-1, history.shape[1])])
-            archive = update_archive(history, archive, first)
             n_solve += len(ev)
-            hv = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
+            hv = add(k + 1, Xs, ev)
             print(f"local solves, round {k + 1}: HV {hv:.5f}, {len(archive)} designs, {n_solve} evaluations")
         problem = PolishProblem(cfg.bounds, cfg.evaluation.constraints.R0, not cfg.template.is_coaxial)
         n_polish = 0
         for k in range(args.sweeps):
             starts = sweep_candidates(history, archive, problem, args.points, args.step * SHRINK**k)
             Xp, ev = polish_sweep(starts, problem, backend.map)
-            first = history.shape[0]
-            history = np.concatenate([history, _history_rows(k + 3, Xp, ev).reshape(-1, history.shape[1])])
-            archive = update_archive(history, archive, first)
             n_polish += len(ev)
-            hv = hypervolume(archive_objectives(history, archive), cfg.hv_reference)
+            hv = add(k + 3, Xp, ev)
             print(f"sweep {k + 1}: HV {hv:.5f}, {len(archive)} designs, {n_polish} evaluations")
     finally:
         backend.close()

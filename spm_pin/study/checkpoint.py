@@ -225,27 +225,32 @@ def _load_json(path: Path, out: Path) -> StudyState:
         if len(hv_pop) != state.generation or not all(isinstance(v, int | float) for v in hv_pop):
             raise CheckpointDamaged(f"state.hv_population: {len(hv_pop)} values for {state.generation} generations")
         state.archive, state.hv_population = archive, [float(v) for v in hv_pop]
-        state.solves_done = checked_field(body, "solves_done", int, "state") if "solves_done" in body else 0
-        if not 0 <= state.solves_done <= 2 or (state.solves_done and "solve_evaluations" not in body):
-            raise CheckpointDamaged(f"state.solves_done: {state.solves_done} rounds (0-2, with their evaluations)")
-        hv_solves = checked_field(body, "hv_solves", list, "state") if "hv_solves" in body else []
-        if len(hv_solves) != state.solves_done or not all(isinstance(v, int | float) for v in hv_solves):
-            raise CheckpointDamaged(f"state.hv_solves: {len(hv_solves)} values for {state.solves_done} rounds")
-        state.hv_solves = [float(v) for v in hv_solves]
-        if "solve_evaluations" in body:
-            state.solve_evaluations = checked_field(body, "solve_evaluations", int, "state")
-        state.polish_done = checked_field(body, "polish_done", int, "state") if "polish_done" in body else 0
-        hv_polish = checked_field(body, "hv_polish", list, "state") if "hv_polish" in body else []
-        if len(hv_polish) != state.polish_done or not all(isinstance(v, int | float) for v in hv_polish):
-            raise CheckpointDamaged(f"state.hv_polish: {len(hv_polish)} values for {state.polish_done} sweeps")
-        state.hv_polish = [float(v) for v in hv_polish]
-        if "polish_evaluations" in body:
-            state.polish_evaluations = checked_field(body, "polish_evaluations", int, "state")
+        state.solves_done, state.hv_solves, state.solve_evaluations = _stage(body, "solve", "rounds", 2)
+        state.polish_done, state.hv_polish, state.polish_evaluations = _stage(body, "polish", "sweeps")
     else:  # written before the archive: hv was the population's; the archive is a function of the history
         state.hv_population = state.hv
         state.archive, state.hv = rebuild_archive(state.history, config.hv_reference)
     restore_search(state.algorithm, checked_field(body, "search", dict, "state"), arrays)
     return state
+
+
+def _stage(body: dict[str, Any], name: str, unit: str, most: int | None = None) -> tuple[int, list[float], int]:
+    """The steps done, the archive's hypervolume after each and their evaluations of a stage after the
+    generations (``name`` "solve": the rounds of local solves; "polish": the polish sweeps), from the keys
+    ``solves_done``, ``hv_solves``, ``solve_evaluations`` (``polish_done``, ``hv_polish``,
+    ``polish_evaluations``); none for a checkpoint written before the stage existed."""
+    done_key = "polish_done" if name == "polish" else f"{name}s_done"
+    hv_key = "hv_polish" if name == "polish" else f"hv_{name}s"
+    evals_key = f"{name}_evaluations"
+    done = checked_field(body, done_key, int, "state") if done_key in body else 0
+    if done < 0 or (most is not None and (done > most or (done and evals_key not in body))):
+        limit = "at least 0" if most is None else f"0-{most}, with their evaluations"
+        raise CheckpointDamaged(f"state.{done_key}: {done} {unit} ({limit})")
+    hv = checked_field(body, hv_key, list, "state") if hv_key in body else []
+    if len(hv) != done or not all(isinstance(v, int | float) for v in hv):
+        raise CheckpointDamaged(f"state.{hv_key}: {len(hv)} values for {done} {unit}")
+    evaluations = checked_field(body, evals_key, int, "state") if evals_key in body else 0
+    return done, [float(v) for v in hv], evaluations
 
 
 def has_checkpoint(out: Path) -> bool:
