@@ -316,7 +316,7 @@ def test_knee_and_extremes() -> None:
     assert sorted(s.index for s in two) == [0, 1]  # two designs: the extremes, no knee
     # a kinematic twin 0.17 kg heavier whose MGCI is one unit in the last place lower: ID-I is the lighter one
     twin = np.vstack([F, [9.17, np.nextafter(0.46, 0.0)]])
-    assert {s.id: s.index for s in select_designs(twin)}["ID-I"] == 3
+    assert {s.id: s.index for s in select_designs(twin)} == {"ID-I": 3, "ID-II": knee, "ID-III": 0}  # nor the knee
     assert {s.id: s.index for s in select_designs(np.vstack([F, [9.17, 0.4599]]))}["ID-I"] == 5  # a real gain
 
 

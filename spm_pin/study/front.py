@@ -50,8 +50,10 @@ class SelectedDesign:
 def select_designs(F: np.ndarray) -> list[SelectedDesign]:
     """ID-I (best MGCI), ID-II (knee), ID-III (lightest) of a front ``F`` (n, 2) = (mass, MGCI).
 
-    See the module docstring for the knee. A front of one or two designs has no knee (and one design is
-    both extremes): each design is selected once, under its first role. An extreme is taken among the
+    The knee is the design farthest from the straight line through the two extremes, on the side of the ideal
+    point, in objectives normalized by the extremes (docs/model.md, 'Search'). A front of one or two designs
+    has no knee (and one design is both extremes): each design is selected once, under its first role. An
+    extreme is taken among the
     designs within a relative ``TIE_RTOL`` (1e-9) of the best value, by the other objective: a front can hold
     a design's kinematic twin (180 - alpha1, 180 - alpha2), whose MGCI is the same but for rounding and whose
     mass is not.
@@ -66,16 +68,18 @@ def select_designs(F: np.ndarray) -> list[SelectedDesign]:
         return int(tied[np.lexsort((F[tied, k], F[tied, 1 - k]))[0]])
 
     i_mgci, i_mass = extreme(1), extreme(0)
-    lo, hi = F.min(axis=0), F.max(axis=0)
+    # normalized by the two extremes: ID-III at (0, 1), ID-I at (1, 0)
+    lo = np.array([F[i_mass, 0], F[i_mgci, 1]])
+    hi = np.array([F[i_mgci, 0], F[i_mass, 1]])
     span = np.where(hi > lo, hi - lo, 1.0)
     N = (F - lo) / span
     if i_mgci == i_mass:
         i_knee = i_mass
     else:
-        p, q = N[i_mgci], N[i_mass]
-        d = q - p
-        dist = np.abs(d[0] * (N[:, 1] - p[1]) - d[1] * (N[:, 0] - p[0])) / np.hypot(d[0], d[1])
-        dist[[i_mgci, i_mass]] = -1.0
+        # the distance to the line x + y = 1 through the extremes, positive on the side of the ideal point (a
+        # design beyond an extreme, such as a heavier twin of ID-I, lies on the other side)
+        dist = (1.0 - N[:, 0] - N[:, 1]) / math.sqrt(2.0)
+        dist[[i_mgci, i_mass]] = -np.inf
         i_knee = int(np.argmax(dist)) if F.shape[0] > 2 else int(np.argmin(N.sum(axis=1)))
     chosen = [
         SelectedDesign("ID-I", "best MGCI (heaviest extreme)", i_mgci),
