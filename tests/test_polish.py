@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,10 +16,18 @@ from test_archive import brute_force_front
 from test_study import NO_PICTURES, TINY_FEASIBLE, _write
 
 from spm_pin import cli
-from spm_pin.config import StudyConfig
+from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.config.study import AlgorithmSettings, Bounds
 from spm_pin.errors import ConfigError
-from spm_pin.study import load_checkpoint, make_backend, new_state, run_generations
+from spm_pin.study import (
+    Backend,
+    StudyInterrupted,
+    StudyState,
+    load_checkpoint,
+    make_backend,
+    new_state,
+    run_generations,
+)
 from spm_pin.study.polish import PolishProblem, polish_sweep, sweep_candidates
 
 POLISHED = TINY_FEASIBLE.replace("generations = 3", "generations = 4").replace(
@@ -129,35 +138,43 @@ def test_smallest_R_and_the_candidates() -> None:
     assert np.all(C >= np.array(bounds.lower)) and np.all(C <= np.array(bounds.upper))
 
 
-def test_an_interrupted_polish_resumes_bit_for_bit(tmp_path: Path) -> None:
-    """Ctrl-C in the second polish sweep: the checkpoint holds the first sweep; resuming ends as an
-    uninterrupted run (history, archive, hypervolumes)."""
-    from spm_pin.config import ParallelSettings
-    from spm_pin.study import StudyInterrupted
-
-    config = StudyConfig.from_config(tomllib.loads(POLISHED), "polished")
+def interrupted_run(
+    config: StudyConfig, tmp_path: Path, stop: Callable[[StudyState], bool]
+) -> tuple[StudyState, StudyState, Backend, Path]:
+    """A study run whole, and the same run stopped by Ctrl-C at the first evaluation batch for which
+    ``stop(state)`` is true: (the whole run's state, the stopped run's reloaded checkpoint, the in-process
+    backend, the stopped run's folder)."""
     inner = make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
     full = new_state(config)
     run_generations(full, config, inner, tmp_path / "full")
-    calls = []
+    part = new_state(config)
 
     class Interrupting:
-        description = "Ctrl-C in the second sweep"
-
         def map(self, xs: np.ndarray) -> list:
-            calls.append(len(xs))
-            if len(calls) > 4 and part.polish_done == 1:
+            if stop(part):
                 raise KeyboardInterrupt
             return inner.map(xs)
 
         def close(self) -> None:
             pass
 
-    part = new_state(config)
     out = tmp_path / "part"
     with pytest.raises(StudyInterrupted):
         run_generations(part, config, Interrupting(), out)
-    saved = load_checkpoint(out)
+    return full, load_checkpoint(out), inner, out
+
+
+def test_an_interrupted_polish_resumes_bit_for_bit(tmp_path: Path) -> None:
+    """Ctrl-C in the second polish sweep: the checkpoint holds the first sweep; resuming ends as an
+    uninterrupted run (history, archive, hypervolumes)."""
+    config = StudyConfig.from_config(tomllib.loads(POLISHED), "polished")
+    calls = []
+
+    def stop(part: StudyState) -> bool:
+        calls.append(1)
+        return len(calls) > 4 and part.polish_done == 1
+
+    full, saved, inner, out = interrupted_run(config, tmp_path, stop)
     assert saved.polish_done == 1 and not saved.complete
     run_generations(saved, config, inner, out)
     np.testing.assert_array_equal(saved.history, full.history)

@@ -14,13 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_archive import brute_force_front
+from test_polish import interrupted_run
 from test_study import NO_PICTURES, TINY_FEASIBLE, _write
 
 from spm_pin import cli
 from spm_pin.config import ParallelSettings, StudyConfig
 from spm_pin.config.study import AlgorithmSettings, Bounds
 from spm_pin.errors import ConfigError, SpmError
-from spm_pin.study import StudyInterrupted, load_checkpoint, make_backend, new_state, run_generations
+from spm_pin.study import StudyState, load_checkpoint, make_backend, new_state, run_generations
 from spm_pin.study.checkpoint import Snapshot, snapshot, write_snapshot
 from spm_pin.study.solves import ANCHOR_STARTS, Solve, anchor_solves, level_solves, run_solves
 
@@ -159,27 +160,14 @@ def test_a_study_s_solves_add_feasible_non_dominated_designs_only_and_are_counte
 
 def test_an_interrupted_round_of_solves_resumes_bit_for_bit(tmp_path: Path) -> None:
     config = StudyConfig.from_config(tomllib.loads(SOLVED), "solved")
-    inner = make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
-    full = new_state(config)
-    run_generations(full, config, inner, tmp_path / "full")
-    part = new_state(config)
     seen = []
 
-    class Interrupting:
-        def map(self, xs: np.ndarray) -> list:
-            if part.solves_done == 1:
-                seen.append(len(xs))
-                if len(seen) == 3:
-                    raise KeyboardInterrupt
-            return inner.map(xs)
+    def stop(part: StudyState) -> bool:  # the third batch of the second round
+        if part.solves_done == 1:
+            seen.append(1)
+        return len(seen) == 3
 
-        def close(self) -> None:
-            pass
-
-    out = tmp_path / "part"
-    with pytest.raises(StudyInterrupted):
-        run_generations(part, config, Interrupting(), out)
-    saved = load_checkpoint(out)
+    full, saved, inner, out = interrupted_run(config, tmp_path, stop)
     assert saved.solves_done == 1 and not saved.complete
     run_generations(saved, config, inner, out)
     np.testing.assert_array_equal(saved.history, full.history)
