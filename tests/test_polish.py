@@ -188,7 +188,7 @@ def test_presets() -> None:
     assert (paper.beta_face_fraction, paper.difference_prob, paper.mirror_prob) == (0.0, 0.0, 0.0)
     assert AlgorithmSettings.from_table({"preset": "paper", "generations": 50}).generations == 50  # a key wins
     default = AlgorithmSettings.from_table({})
-    assert default.preset == "default" and default.split_families and default.polish_sweeps == 3
+    assert default.preset == "default" and default.split_families and default.polish_sweeps == 1
     with pytest.raises(ConfigError, match="algorithm.preset"):
         AlgorithmSettings.from_table({"preset": "fast"})
     with pytest.raises(ConfigError, match="algorithm.polish_sweeps"):

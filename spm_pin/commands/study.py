@@ -252,6 +252,7 @@ def _search_keys(config: StudyConfig) -> dict[str, Any]:
     a = config.algorithm
     return {
         "split_families": a.split_families,
+        "restart_generations": a.restart_generations,
         "beta_face_fraction": a.beta_face_fraction,
         "mirror_prob": a.mirror_prob,
         "difference_prob": a.difference_prob,
@@ -282,12 +283,10 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     if not isinstance(state.algorithm, FamilySplitSearch):  # (a checkpoint of 0.1 may lack the keys)
         algorithm = {**_one_population_keys(state.algorithm), **state.config_raw.get("algorithm", {})}
         state.config_raw = {**state.config_raw, "algorithm": algorithm}  # kept by the next checkpoints
-    if "polish_sweeps" not in state.config_raw.get("algorithm", {}):  # written before the polish: none, as it ran
-        algorithm = {**state.config_raw.get("algorithm", {}), "polish_sweeps": 0}
-        state.config_raw = {**state.config_raw, "algorithm": algorithm}
-    if "solve_levels" not in state.config_raw.get("algorithm", {}):  # written before the solves: none, as it ran
-        algorithm = {**state.config_raw.get("algorithm", {}), "solve_levels": 0}
-        state.config_raw = {**state.config_raw, "algorithm": algorithm}
+    for key in ("polish_sweeps", "solve_levels"):  # written before the polish or the solves: none, as it ran
+        if key not in state.config_raw.get("algorithm", {}):
+            algorithm = {**state.config_raw.get("algorithm", {}), key: 0}
+            state.config_raw = {**state.config_raw, "algorithm": algorithm}
     cfg = _apply_parallel_overrides(state.config_raw, args)
     config = StudyConfig.from_config(cfg, default_name=out.name)
     if state.complete and (out / "summary.json").is_file():

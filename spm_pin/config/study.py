@@ -90,7 +90,7 @@ class Bounds:
 
 
 #: [algorithm] preset: the defaults of the other keys (a key given in the file overrides its preset's).
-#: "paper": the plain NSGA-II of Table 3, 40 x 200, one population, no local solves, no polish
+#: "paper": the plain NSGA-II of Table 3, 40 x 200, one population, no restarts, no local solves, no polish
 #: (docs/model.md, 'Search')
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
@@ -98,6 +98,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "population": 40,
         "generations": 200,
         "split_families": False,
+        "restart_generations": 0,
         "beta_face_fraction": 0.0,
         "difference_prob": 0.0,
         "mirror_prob": 0.0,
@@ -109,8 +110,8 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 @dataclass(frozen=True)
 class AlgorithmSettings:
-    """NSGA-II parameters (Table 3), the study's additions, the local solves and the polish; see the module
-    docstring for their meaning and ``PRESETS`` for ``preset``."""
+    """NSGA-II parameters (Table 3), the study's additions, the local solves and the polish: each key's
+    meaning, unit and range in docs/configuration.md, '[algorithm]'; ``PRESETS`` for ``preset``."""
 
     population: int = 40
     generations: int = 200
@@ -123,10 +124,11 @@ class AlgorithmSettings:
     difference_prob: float = 0.5
     difference_scale: tuple[float, float] = (0.2, 1.0)
     split_families: bool = True
+    restart_generations: int = 20
     beta_face_fraction: float = 0.5
     solve_levels: int = 24
     solve_evaluations: int = 60
-    polish_sweeps: int = 3
+    polish_sweeps: int = 1
     polish_points: int = 40
     polish_step_deg: float = 1.0
     preset: str = "default"
@@ -149,6 +151,7 @@ class AlgorithmSettings:
                 "difference_prob",
                 "difference_scale",
                 "split_families",
+                "restart_generations",
                 "beta_face_fraction",
                 "solve_levels",
                 "solve_evaluations",
@@ -192,10 +195,11 @@ class AlgorithmSettings:
             difference_prob=get_float(table, "difference_prob", where, 0.5, lo=0.0, hi=1.0),
             difference_scale=(scale[0], scale[1]),
             split_families=split,
+            restart_generations=get_int(table, "restart_generations", where, 20, lo=0, hi=1_000_000),
             beta_face_fraction=get_float(table, "beta_face_fraction", where, 0.5, lo=0.0, hi=1.0),
             solve_levels=get_int(table, "solve_levels", where, 24, lo=0, hi=1000),
             solve_evaluations=get_int(table, "solve_evaluations", where, 60, lo=10, hi=100_000),
-            polish_sweeps=get_int(table, "polish_sweeps", where, 3, lo=0, hi=100),
+            polish_sweeps=get_int(table, "polish_sweeps", where, 1, lo=0, hi=100),
             polish_points=get_int(table, "polish_points", where, 40, lo=1, hi=10_000),
             polish_step_deg=get_float(table, "polish_step_deg", where, 1.0, lo=0.0, hi=45.0, lo_open=True),
             preset=preset,

@@ -197,7 +197,7 @@ def _load_json(path: Path, out: Path) -> StudyState:
         raise CheckpointDamaged(f"arrays file name {name!r} is not of the form checkpoint-<hash>.npz")
     arrays = _read_arrays(path.parent / name, checked_field(doc, "arrays_sha256", str, "checkpoint"))
     body = checked_field(doc, "state", dict, "checkpoint")
-    config_raw = checked_field(body, "config", dict, "state")
+    config_raw = _restarts_as_it_ran(checked_field(body, "config", dict, "state"), body.get("search"))
     try:
         config = StudyConfig.from_config(config_raw, default_name=out.name)
     except SpmError as err:
@@ -257,6 +257,18 @@ def has_checkpoint(out: Path) -> bool:
     """Whether ``out`` holds a checkpoint (of this format or of spm_pin 0.1.0)."""
     out = Path(out)
     return (out / CHECKPOINT_NAME).is_file() or (out / LEGACY_CHECKPOINT_NAME).is_file()
+
+
+def _restarts_as_it_ran(config_raw: dict[str, Any], search: Any) -> dict[str, Any]:
+    """``config_raw`` with ``[algorithm] restart_generations = 0`` if the checkpoint's family search was
+    written before the restarts existed (its data has no ``restarts``) and its config does not set the key:
+    such a study resumes as it ran, without restarts, though the default now has them. Done here, before the
+    search is built from the config, because the search holds the setting."""
+    algorithm = config_raw.get("algorithm", {})
+    old = isinstance(search, dict) and search.get("class") == "FamilySplitSearch" and "restarts" not in search
+    if not old or not isinstance(algorithm, dict) or "restart_generations" in algorithm:
+        return config_raw
+    return {**config_raw, "algorithm": {**algorithm, "restart_generations": 0}}
 
 
 def load_checkpoint(out: Path, trust_pickle: bool = False) -> StudyState:

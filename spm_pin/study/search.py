@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import replace
 from typing import Any
 
@@ -16,7 +17,7 @@ from ..config.study import AlgorithmSettings, Bounds
 from .operators import FaceSampling, SpmMutation
 from .problem import SpmProblem
 
-__all__ = ["make_algorithm", "FAMILY_SPLIT_DEG", "FamilySplitSearch", "make_search"]
+__all__ = ["make_algorithm", "FAMILY_SPLIT_DEG", "MAX_RESTARTS", "FamilySplitSearch", "make_search"]
 
 
 def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
@@ -47,6 +48,9 @@ def make_algorithm(settings: AlgorithmSettings) -> NSGA2:
 #: plane)
 FAMILY_SPLIT_DEG = 90.0
 
+#: how many times a family's population may be restarted (``[algorithm] restart_generations``)
+MAX_RESTARTS = 3
+
 
 class FamilySplitSearch:
     """NSGA-II run as two sub-populations, one per family of designs: alpha1 below and above 90 deg.
@@ -58,10 +62,17 @@ class FamilySplitSearch:
     the other goes on). If the alpha1 bounds do not straddle 90 deg there is one population. Why the
     families are searched apart: docs/model.md, 'Search'.
 
+    **Restarts.** A family whose population holds no feasible design ``restart_generations`` generations after
+    its start (0: never) is started again from a new initial population drawn by its own random generator, at
+    most :data:`MAX_RESTARTS` times and only while as many generations are left; its generations count on, so
+    the search's length is unchanged. Under constraint domination an infeasible population only descends the
+    summed violation and can settle in a basin of it (docs/history.md, 'A family caught outside the feasible
+    set (2026-12-20)').
+
     Offers what the study uses of a pymoo algorithm (``setup``, ``has_next``, ``ask``, ``tell``, ``pop``,
     ``opt``, ``problem``). Its state (the sub-algorithms' populations, counters and random generators, which
-    have ended) is saved as data by :mod:`spm_pin.study.checkpoint`, which rebuilds it from the config. Seeds
-    of the k sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)``.
+    have ended, the restarts) is saved as data by :mod:`spm_pin.study.checkpoint`, which rebuilds it from the
+    config. Seeds of the k sub-algorithms: ``numpy.random.SeedSequence(seed).generate_state(k)``.
     """
 
     def __init__(self, settings: AlgorithmSettings) -> None:
@@ -70,6 +81,9 @@ class FamilySplitSearch:
         self.problem: Any = None
         self._sizes: list[int] = []
         self._ended: set[int] = set()  # sub-populations that pymoo has ended early (ask() gave None)
+        self.started: list[int] = []  # per family, the generation (pymoo's n_iter) its population started at
+        self.restarts: list[int] = []  # per family, how many times it was restarted
+        self.pending: dict[int, int] = {}  # family -> the generation a restart's new population will be
 
     def setup(self, problem: SpmProblem, seed: int, termination: Any, verbose: bool = False) -> FamilySplitSearch:
         """Split ``problem``'s alpha1 range at 90 deg and set up one NSGA-II per part."""
@@ -100,6 +114,9 @@ class FamilySplitSearch:
             )
             self.islands.append(island)
         self._ended = set()
+        self.started = [1] * len(self.islands)
+        self.restarts = [0] * len(self.islands)
+        self.pending = {}
         return self
 
     def has_next(self) -> bool:
@@ -128,10 +145,46 @@ class FamilySplitSearch:
         if sum(self._sizes) != len(infills):
             raise RuntimeError(f"tell() got {len(infills)} individuals, ask() gave {sum(self._sizes)}")
         start = 0
-        for algorithm, size in zip(self.islands, self._sizes, strict=True):
+        for k, (algorithm, size) in enumerate(zip(self.islands, self._sizes, strict=True)):
             if size:
                 algorithm.tell(infills=infills[start : start + size])
+                if k in self.pending:
+                    self._resume_count(k)
+                if self._caught(k):
+                    self._restart(k)
             start += size
+
+    def _caught(self, k: int) -> bool:
+        """Whether family k is due for a restart: no feasible design in its population
+        ``restart_generations`` generations after its start, restarts left, and at least that many generations
+        left for the new population (counting its own)."""
+        a, after = self.islands[k], self.settings.restart_generations
+        if after <= 0 or self.restarts[k] >= MAX_RESTARTS or a.pop is None or len(a.pop) == 0:
+            return False
+        told = a.n_iter - 1  # the generations told so far
+        left = getattr(a.termination, "n_max_gen", math.inf) - told
+        due = told - (self.started[k] - 1) >= after and left >= after
+        return bool(due and not np.any(a.pop.get("FEAS")))
+
+    def _restart(self, k: int) -> None:
+        """Make family k's next ask() draw a new initial population (pymoo's initialization, the family's own
+        random generator), and remember the generation it will be."""
+        a = self.islands[k]
+        self.pending[k] = int(a.n_iter)
+        self.restarts[k] += 1
+        a.is_initialized = False
+
+    def _resume_count(self, k: int) -> None:
+        """After the restart's new population was told: pymoo counted it as generation 1; set the count back
+        to the generation it is, as the termination sees it after an ordinary generation."""
+        a, n = self.islands[k], self.pending.pop(k)
+        a.n_iter = n
+        a.termination.update(a)
+        a.n_iter = n + 1
+        if a.off is not None:  # pymoo tagged the new population as generation 1
+            a.off.set("n_gen", n)
+            a.off.set("n_iter", n)
+        self.started[k] = n
 
     @property
     def pop(self) -> Population | None:

@@ -151,6 +151,9 @@ def capture_search(algorithm: Any, arrays: dict[str, np.ndarray]) -> dict[str, A
             "class": "FamilySplitSearch",
             "ended": sorted(int(k) for k in algorithm._ended),
             "sizes": [int(s) for s in algorithm._sizes],
+            "started": [int(v) for v in algorithm.started],
+            "restarts": [int(v) for v in algorithm.restarts],
+            "pending": [[int(k), int(n)] for k, n in sorted(algorithm.pending.items())],
             "islands": islands,
         }
     return {"class": "NSGA2", "islands": islands}
@@ -298,3 +301,25 @@ def restore_search(algorithm: Any, data: Any, arrays: dict[str, np.ndarray]) -> 
             raise CheckpointDamaged(f"{where}: ended or sizes are not integers")
         algorithm._ended = set(ended)
         algorithm._sizes = list(sizes)
+        # written before the restarts existed: none had happened
+        started = data.get("started", [1] * len(ours))
+        restarts = data.get("restarts", [0] * len(ours))
+        pending = data.get("pending", [])
+        counts_ok = all(
+            isinstance(v, list) and len(v) == len(ours) and all(type(x) is int and x >= low for x in v)
+            for v, low in ((started, 1), (restarts, 0))
+        )
+        pending_ok = isinstance(pending, list) and all(
+            isinstance(p, list)
+            and len(p) == 2
+            and all(type(x) is int for x in p)
+            and 0 <= p[0] < len(ours)
+            and p[1] >= 2
+            and not ours[p[0]].is_initialized  # a restart pending: its new population not yet drawn
+            for p in pending
+        )
+        if not (counts_ok and pending_ok):
+            raise CheckpointDamaged(f"{where}: started, restarts or pending are not what the search writes")
+        algorithm.started = list(started)
+        algorithm.restarts = list(restarts)
+        algorithm.pending = {k: n for k, n in pending}
