@@ -3,7 +3,10 @@
 - closed-loop inverse dynamics along a 1,000-sample Eq. 30 trajectory (target <= 2 ms), with and without
   building the trajectory (IK, rates);
 - building / updating the Pinocchio model for a new design (target < 5 ms), and the URDF path;
-- ``trajectory_torques`` for both Eq. 30 trajectories x 200 samples (the optimizer's g7).
+- ``trajectory_torques`` for both Eq. 30 trajectories x 200 samples (the optimizer's g7);
+- the evaluation's torque kernel (``spm_pin.dynamics.kernel.TorqueKernel``: Eq. 18 contracted without forming
+  G, one ``rneaInParallel`` call) on the same 1,000-sample trajectory, where the mirror symmetry of Eq. 30
+  leaves 500 samples to compute, and on 2,000 samples (1,000 computed), from the samples' inverse kinematics.
 
 Run: ``.venv/bin/python benchmarks/bench_dynamics.py [--repeat N]``.
 """
@@ -18,6 +21,8 @@ from collections.abc import Callable
 
 from spm_pin.design import Design
 from spm_pin.dynamics import eq30_trajectory, inverse_dynamics, trajectory_torques
+from spm_pin.dynamics.kernel import TorqueKernel
+from spm_pin.kinematics.ik import inverse_kinematics
 from spm_pin.model import SpmModel
 
 
@@ -55,6 +60,16 @@ def main() -> None:
             "<= 2",
         ),
     ]
+    for n_samples in (1000, 2000):
+        kernel = TorqueKernel((1,), n_samples)
+        ik = inverse_kinematics(id1, kernel.Q)
+        rows.append(
+            (
+                f"torque kernel, {n_samples} samples ({len(kernel)} computed), from their IK",
+                median_ms(lambda kernel=kernel, ik=ik: kernel.peaks(id1, ik, (5, 5, 5)), rep),
+                "<= 2" if len(kernel) == 1000 else "-",
+            )
+        )
     flip = [id1, other]
 
     def update() -> None:

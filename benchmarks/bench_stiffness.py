@@ -1,6 +1,9 @@
 """Benchmark: worst-case deflections of one design over the 12 x 10 x 12 workspace grid (1,440 orientations).
 
-Target: under 10 ms on one core. Run on one core with
+``worst_deflections`` takes any orientations and computes the compliance at each; the evaluation computes it
+once per symmetry class of the grid (120 for a coaxial SPM) and rotates it to the 1,440 points
+(``Evaluator.deflections`` with the classes' IK: ``spm_pin.evaluate.deflections``), which is timed too, with
+and without that IK. Target (issue 13): <= 2 ms on one core. Run on one core with
 ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 .venv/bin/python benchmarks/bench_stiffness.py``.
 """
 
@@ -11,6 +14,7 @@ import statistics
 import time
 
 from spm_pin.design import Design
+from spm_pin.evaluate import EvaluationSettings, Evaluator
 from spm_pin.kinematics import workspace_grid
 from spm_pin.stiffness import StiffnessSettings, cartesian_stiffness, strength_constraints, worst_deflections
 
@@ -38,6 +42,13 @@ def main() -> None:
         s = StiffnessSettings(moment_set=name)
         ms = bench(lambda s=s: worst_deflections(design, s, grid), args.repeats)
         print(f"worst_deflections ({name}), {len(grid)} orientations: median {ms:.2f} ms (target <= 2 ms)")
+    ev = Evaluator(EvaluationSettings(), design)
+    ik = ev._class_ik(design)
+    n_cls = ev.n_classes
+    ms = bench(lambda: ev.deflections(design, ik), args.repeats)
+    print(f"the evaluation's grid deflections (box), {len(grid)} points from {n_cls} classes: median {ms:.2f} ms")
+    ms = bench(lambda: ev.deflections(design, ev._class_ik(design)), args.repeats)
+    print(f"the same with the classes' inverse kinematics: median {ms:.2f} ms (target <= 2 ms)")
     s = StiffnessSettings()
     print(
         f"strength_constraints, {len(grid)} orientations: median "

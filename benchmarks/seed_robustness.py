@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/seed_robustness.py run --seeds 1-20 --out runs-1-20.json
     .venv/bin/python benchmarks/seed_robustness.py report runs-random.json runs-1-20.json
                                                    [--reference benchmarks/best_front.json]
+    .venv/bin/python benchmarks/seed_robustness.py strip runs.json benchmarks/seed_robustness_NAME.json
 
 ``run`` runs the config's study (default studies/wu2014-optimization.toml) once per seed, ``--jobs`` at a
 time, each in-process in a temporary folder, and writes every run's front (the archive), hypervolume,
@@ -16,7 +17,12 @@ The seeds ``random20`` were drawn once, on 2026-12-20, before any run of this be
 tuned on in earlier sessions. ``random20b`` were drawn the same way later that day, after the local solves
 (spm_pin/study/solves.py) had been tried on six seeds of the other two sets and before any run with them;
 ``random20c`` after a run of ``random20b`` had led to a change of the solves (three anchor starts a family),
-before any run with them: the seeds of the shipped search's headline figures.
+before any run with them. ``random20d`` were drawn the same way in a later session (2026-12-20), after the
+choice of one polish sweep for the time bound (docs/history.md, 'A cheaper search for the time bound
+(2026-12-20)') and before any run with it; ``random20e`` after a run of ``random20d`` had shown a family
+caught outside the feasible set, which made the search restart such a family (docs/history.md, 'A family
+caught outside the feasible set (2026-12-20)'), before any run with the restarts: the seeds of the shipped
+search's headline figures.
 """
 
 from __future__ import annotations
@@ -64,6 +70,20 @@ RANDOM20C = (
 )  # fmt: skip
 
 
+#: drawn the same way, after the default search was cut to one polish sweep, before any run of it
+RANDOM20D = (
+    60553098, 222270111, 996938190, 102547437, 284495341, 10636738, 736526450, 240104196, 1513059, 474883017,
+    675434785, 602239417, 22565839, 154345414, 931503027, 726495738, 227325164, 667940009, 867391803, 373826382,
+)  # fmt: skip
+
+
+#: drawn the same way, after the restarts of a family caught outside the feasible set, before any run of them
+RANDOM20E = (
+    308231937, 364184474, 424240997, 915885673, 151390922, 890801755, 454606656, 562410735, 891711856, 799715281,
+    909127568, 373854715, 629306446, 816874364, 252457692, 945899599, 109701981, 248984937, 16374429, 371581330,
+)  # fmt: skip
+
+
 def parse_seeds(text: str) -> list[int]:
     """``random20``, ``A-B`` (inclusive) or a comma-separated list."""
     if text == "random20":
@@ -72,6 +92,10 @@ def parse_seeds(text: str) -> list[int]:
         return list(RANDOM20B)
     if text == "random20c":
         return list(RANDOM20C)
+    if text == "random20d":
+        return list(RANDOM20D)
+    if text == "random20e":
+        return list(RANDOM20E)
     if "-" in text:
         a, b = (int(v) for v in text.split("-"))
         return list(range(a, b + 1))
@@ -176,6 +200,21 @@ def cmd_report(args: argparse.Namespace) -> None:
         )
 
 
+def cmd_strip(args: argparse.Namespace) -> None:
+    """Keep each run's figures, not its front (the files stored in benchmarks/): the front's size, its designs
+    per family and its mass range instead of its objectives and variables."""
+    doc = json.loads(Path(args.file).read_text(encoding="utf-8"))
+    for r in doc["runs"]:
+        if "front_X" not in r:
+            continue
+        X, F = np.array(r.pop("front_X")), np.array(r.pop("front_F"))
+        r["front_size"] = len(X)
+        r["front_alpha1_le_90"] = int(np.sum(X[:, 0] <= 90.0)) if len(X) else 0
+        r["front_alpha1_gt_90"] = int(np.sum(X[:, 0] > 90.0)) if len(X) else 0
+        r["front_mass_range_kg"] = [float(F[:, 0].min()), float(F[:, 0].max())] if len(F) else None
+    atomic_write_text(Path(args.out), json.dumps(doc, indent=1) + "\n")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(required=True)
@@ -191,6 +230,10 @@ def main() -> None:
     rep.add_argument("files", nargs="+")
     rep.add_argument("--reference", default=str(ROOT / "benchmarks" / "best_front.json"))
     rep.set_defaults(func=cmd_report)
+    strip = sub.add_parser("strip", help="write FILE without the fronts to OUT (as stored in benchmarks/)")
+    strip.add_argument("file")
+    strip.add_argument("out")
+    strip.set_defaults(func=cmd_strip)
     args = parser.parse_args()
     args.func(args)
 
