@@ -23,7 +23,15 @@ from spm_pin.config.study import AlgorithmSettings, Bounds
 from spm_pin.errors import ConfigError, SpmError
 from spm_pin.study import StudyState, load_checkpoint, make_backend, new_state, run_generations
 from spm_pin.study.checkpoint import Snapshot, snapshot, write_snapshot
-from spm_pin.study.solves import ANCHOR_STARTS, Solve, anchor_solves, level_solves, run_solves
+from spm_pin.study.solves import (
+    ANCHOR_STARTS,
+    Solve,
+    anchor_solves,
+    interleave,
+    level_solves,
+    run_solves,
+    solve_sequence,
+)
 
 #: a toy problem on two variables in [0.2, 3] x [0.2, 3]: mass = x + y, feasible where x y >= 1, MGCI = x
 BOUNDS = Bounds((0.2, 0.2), (3.0, 3.0), ("x", "y"))
@@ -229,3 +237,49 @@ def test_the_polish_follows_the_solves_in_the_history(tmp_path: Path) -> None:
     assert state.polish_evaluations == int((gen > G + 2).sum())
     assert len(state.hv_solves) == 2 and len(state.hv_polish) == 2
     assert state.final_hypervolume == state.hv_polish[-1] >= state.hv_solves[-1] >= state.hv[-1]
+
+
+def test_solves_run_alone_as_tasks_ask_what_the_lock_step_round_asks() -> None:
+    """solve_sequence (one solve, COBYLA and its evaluations in one process: a worker's task), interleaved,
+    gives the designs of run_solves's lock-step batches in their order, also when the solves end at different
+    steps."""
+    solves = [Solve(np.array([2.5, 2.5]), None), Solve(np.array([0.4, 2.9]), 0.5), Solve(np.array([2.9, 0.4]), 1.5)]
+    batches: list[np.ndarray] = []
+    X_lock, _ = run_solves(solves, BOUNDS, _recording(batches), max_evaluations=40)
+    sequences = [solve_sequence(s, BOUNDS, _Eval, 40) for s in solves]
+    assert len({len(xs) for xs, _ in sequences}) > 1  # the solves end at different steps
+    X_tasks, evals = interleave(sequences, 2)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(X_tasks, X_lock)
+    assert [e.mass for e in evals] == [float(x[0] + x[1]) for x in X_lock]
+    assert interleave([], 2)[0].shape == (0, 2)
+
+
+@pytest.mark.slow
+def test_every_backend_runs_the_rounds_of_solves_to_the_same_history(tmp_path: Path) -> None:
+    """In-process and on two local workers the rounds run as tasks (``map_solves``), a backend without it
+    (here a wrapper offering ``map`` only) in lock-step batches: the same history, bit for bit."""
+    config = StudyConfig.from_config(tomllib.loads(SOLVED), "solved")
+    serial = make_backend(config.evaluation, config.template, ParallelSettings(workers=1))
+
+    class MapOnly:
+        description = "map only"
+
+        def map(self, xs: np.ndarray) -> list:
+            return serial.map(xs)
+
+        def close(self) -> None:
+            pass
+
+    histories = []
+    for k, backend in enumerate(
+        (serial, MapOnly(), make_backend(config.evaluation, config.template, ParallelSettings(workers=2)))
+    ):
+        state = new_state(config)
+        try:
+            run_generations(state, config, backend, tmp_path / str(k))
+        finally:
+            backend.close()
+        assert state.solves_done == 2 and state.solve_evaluations > 0
+        histories.append(state.history)
+    for h in histories[1:]:
+        np.testing.assert_array_equal(h, histories[0])

@@ -226,3 +226,28 @@ def test_a_dask_study_whose_tasks_cannot_complete_stops_with_a_resumable_checkpo
         cluster.close()
     for name in ("history.csv", "pareto.csv"):
         assert (out / name).read_bytes() == (serial / name).read_bytes(), name
+
+
+@pytest.mark.cluster
+@pytest.mark.slow
+def test_a_dask_study_runs_its_local_solves_as_tasks_to_the_in_process_result(tmp_path: Path) -> None:
+    """The rounds of local solves on a 2-worker LocalCluster (one task per solve, ``map_solves``) give the
+    history and front of the in-process run, bit for bit."""
+    cfg = tmp_path / "s.toml"
+    text = TINY_FEASIBLE.replace("generations = 3", "generations = 4").replace(
+        "solve_levels = 0", "solve_levels = 2\nsolve_evaluations = 10"
+    )
+    assert "solve_levels = 2" in text
+    cfg.write_text(text + NO_PICTURES)
+    serial = tmp_path / "serial"
+    assert cli.main(["study", "run", str(cfg), "--out", str(serial), "--quiet", "--workers", "1"]) == 0
+    assert json.loads((serial / "summary.json").read_text())["solve_evaluations"] > 0
+    cluster = _cluster()
+    try:
+        out = tmp_path / "dask"
+        args = ["study", "run", str(cfg), "--out", str(out), "--quiet", "--scheduler", cluster.scheduler_address]
+        assert cli.main(args) == 0
+    finally:
+        cluster.close()
+    for name in ("history.csv", "pareto.csv"):
+        assert (out / name).read_bytes() == (serial / name).read_bytes(), name

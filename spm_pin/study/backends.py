@@ -22,12 +22,13 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..config.study import ParallelSettings
+from ..config.study import Bounds, ParallelSettings
 from ..design import Design
 from ..errors import SpmError
 from ..evaluate.evaluator import Evaluator
 from ..evaluate.result import Evaluation
 from ..evaluate.settings import EvaluationSettings
+from .solves import Solve, solve_sequence
 
 __all__ = [
     "BackendError",
@@ -70,8 +71,23 @@ def _evaluate_one(settings: EvaluationSettings, template: Design, x: Sequence[fl
     return evaluator_for(settings, template).evaluate_variables(x)
 
 
+#: a solve's designs in the order asked and their evaluations (:func:`spm_pin.study.solves.solve_sequence`)
+SolveSequence = tuple[list[np.ndarray], list[Evaluation]]
+
+
+def solve_here(
+    settings: EvaluationSettings, template: Design, solve: Solve, bounds: Bounds, max_evaluations: int
+) -> SolveSequence:
+    """One local solve run in this process, COBYLA and its evaluations (a worker's task)."""
+    ev = evaluator_for(settings, template)
+    return solve_sequence(solve, bounds, lambda x: ev.evaluate_variables(tuple(map(float, x))), max_evaluations)
+
+
 class Backend(Protocol):
-    """Evaluates a batch of variable vectors, returning the evaluations in the same order."""
+    """Evaluates a batch of variable vectors, returning the evaluations in the same order. The backends here
+    also run a round of local solves, one task each (``map_solves``); a backend without it gets the solves'
+    points in lock-step batches through ``map`` (:func:`spm_pin.study.solves.run_solves`), with the same
+    result."""
 
     description: str
 
@@ -90,6 +106,10 @@ class SerialBackend:
     def map(self, xs: np.ndarray) -> list[Evaluation]:
         """Evaluate the rows of ``xs`` in order."""
         return evaluate_many(self.settings, self.template, [tuple(map(float, x)) for x in xs])
+
+    def map_solves(self, solves: list[Solve], bounds: Bounds, max_evaluations: int) -> list[SolveSequence]:
+        """Run the solves one after the other, in this process."""
+        return [solve_here(self.settings, self.template, s, bounds, max_evaluations) for s in solves]
 
     def close(self) -> None:
         """Nothing to release."""
@@ -122,6 +142,11 @@ def _worker_chunk(xs: list[tuple[float, ...]]) -> list[Evaluation]:
     return evaluate_many(_WORKER_ARGS[0], _WORKER_ARGS[1], xs)
 
 
+def _worker_solve(task: tuple[Solve, Bounds, int]) -> SolveSequence:
+    assert _WORKER_ARGS is not None
+    return solve_here(_WORKER_ARGS[0], _WORKER_ARGS[1], *task)
+
+
 class ProcessBackend:
     """A pool of ``n`` local processes; batches are split into contiguous chunks, results kept in order.
 
@@ -152,6 +177,11 @@ class ProcessBackend:
         for part in self._pool.map(_worker_chunk, chunks):
             out.extend(part)
         return out
+
+    def map_solves(self, solves: list[Solve], bounds: Bounds, max_evaluations: int) -> list[SolveSequence]:
+        """Run each solve, COBYLA included, as one task on the pool (a worker takes the next solve when it
+        has finished one); the sequences in solve order."""
+        return list(self._pool.map(_worker_solve, [(s, bounds, max_evaluations) for s in solves], chunksize=1))
 
     def close(self) -> None:
         """Shut the pool down (pending work is cancelled), then close the lifeline."""
@@ -187,13 +217,20 @@ class DaskBackend:
         The tasks of a worker that dies are run again by the scheduler on the others (up to its
         ``allowed-failures`` for one task); raises :class:`BackendError` if the evaluations cannot complete.
         """
+        return self._gather(_dask_task, [tuple(map(float, x)) for x in xs])
+
+    def map_solves(self, solves: list[Solve], bounds: Bounds, max_evaluations: int) -> list[SolveSequence]:
+        """Run each solve, COBYLA included, as one task on the cluster; the sequences in solve order."""
+        return self._gather(_dask_solve, [(s, bounds, max_evaluations) for s in solves])
+
+    def _gather(self, fn: Any, items: list[Any]) -> list[Any]:
+        """``fn(item, inputs=(settings, template))`` for every item on the cluster, the results in order."""
         from concurrent.futures import CancelledError
 
         from distributed.scheduler import KilledWorker
 
-        rows = [tuple(map(float, x)) for x in xs]
         try:
-            futures = self._client.map(_dask_task, rows, inputs=self._args, pure=False)
+            futures = self._client.map(fn, items, inputs=self._args, pure=False)
             return list(self._client.gather(futures))
         except (KilledWorker, CancelledError, OSError, TimeoutError) as err:  # OSError: a closed connection
             text = str(err).splitlines()[0] if str(err) else ""
@@ -208,6 +245,10 @@ class DaskBackend:
 
 def _dask_task(x: tuple[float, ...], inputs: tuple[EvaluationSettings, Design]) -> Evaluation:
     return _evaluate_one(inputs[0], inputs[1], x)
+
+
+def _dask_solve(task: tuple[Solve, Bounds, int], inputs: tuple[EvaluationSettings, Design]) -> SolveSequence:
+    return solve_here(inputs[0], inputs[1], *task)
 
 
 def make_backend(settings: EvaluationSettings, template: Design, parallel: ParallelSettings) -> Backend:

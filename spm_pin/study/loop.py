@@ -11,7 +11,7 @@ import numpy as np
 from pymoo.core.evaluator import Evaluator as PymooEvaluator
 from pymoo.problems.static import StaticProblem
 
-from ..config.study import StudyConfig
+from ..config.study import Bounds, StudyConfig
 from ..errors import SpmError
 from ..evaluate.result import Evaluation
 from ..evaluate.settings import VARIABLE_NAMES
@@ -19,7 +19,7 @@ from .archive import archive_objectives, hypervolume, update_archive
 from .backends import Backend, BackendError
 from .checkpoint import Snapshot, snapshot, write_snapshot
 from .polish import SHRINK, PolishProblem, polish_sweep, sweep_candidates
-from .solves import anchor_solves, level_solves, run_solves
+from .solves import Solve, anchor_solves, interleave, level_solves, run_solves
 from .state import HISTORY_COLUMNS, StudyState
 
 __all__ = ["front_objectives", "StudyInterrupted", "ProgressFn", "run_generations", "CHECKPOINT_INTERVAL_S"]
@@ -107,6 +107,16 @@ def _add_evaluations(state: StudyState, generation: int, X: np.ndarray, evals: l
     state.archive = update_archive(state.history, state.archive, first_new)
 
 
+def _solve_round(
+    solves: list[Solve], bounds: Bounds, backend: Backend, budget: int
+) -> tuple[np.ndarray, list[Evaluation]]:
+    """A round of local solves: one task each where the backend runs them (COBYLA beside its evaluations, in
+    the workers), else in lock-step batches through ``backend.map``; the same designs in the same order."""
+    if hasattr(backend, "map_solves"):
+        return interleave(backend.map_solves(solves, bounds, budget), len(bounds.names))
+    return run_solves(solves, bounds, backend.map, budget)
+
+
 def run_generations(
     state: StudyState,
     config: StudyConfig,
@@ -168,7 +178,7 @@ def run_generations(
             else:
                 solves = level_solves(state.history, state.archive, nv, settings.solve_levels)
             X, evals = _evaluated(
-                lambda: run_solves(solves, config.bounds, backend.map, settings.solve_evaluations),  # noqa: B023
+                lambda: _solve_round(solves, config.bounds, backend, settings.solve_evaluations),  # noqa: B023
                 state,
                 out,
             )

@@ -16,11 +16,15 @@ stall where it began); then ``levels`` solves with eps evenly spaced between the
 (after the anchors), each from the lightest archived design whose MGCI is within eps. The light end is where
 runs of the generations differ most (docs/history.md, 'The local solves (2026-12-20)').
 
-The solves of a round run together in lock-step: each in a thread of its own that only waits, and whose
-evaluations are gathered, one per solve, into one batch for the study's backend, so they use every worker.
-Every point a solve asks for is an ordinary evaluation: it enters the history, and the archive keeps it
-only if it is feasible and non-dominated. COBYLA is deterministic, so a round's evaluations are the same on
-every backend and on a resumed run.
+A round runs each solve as one task of the study's backend (:func:`solve_sequence` on a worker, COBYLA and
+its evaluations together), and :func:`interleave` puts the designs in lock-step order: the k-th point of
+every solve, in solve order, for k = 0, 1, ... For a backend that only evaluates batches,
+:func:`run_solves` runs the solves together in that lock-step, each in a thread of its own that only waits,
+their points of a step gathered into one batch; both give the same designs in the same order (COBYLA's own
+work, about 2 ms a step in pure Python, then runs in the study's process while the workers wait, which made
+the round nearly twice as slow: ``benchmarks/bench_solves.py``). Every point a solve asks for is an ordinary
+evaluation: it enters the history, and the archive keeps it only if it is feasible and non-dominated. COBYLA
+is deterministic, so a round's evaluations are the same on every backend and on a resumed run.
 """
 
 from __future__ import annotations
@@ -36,7 +40,17 @@ from ..config.study import Bounds
 from ..evaluate.result import Evaluation
 from .archive import archive_objectives
 
-__all__ = ["RHOBEG", "MGCI_SCALE", "ANCHOR_STARTS", "Solve", "anchor_solves", "level_solves", "run_solves"]
+__all__ = [
+    "RHOBEG",
+    "MGCI_SCALE",
+    "ANCHOR_STARTS",
+    "Solve",
+    "anchor_solves",
+    "level_solves",
+    "run_solves",
+    "solve_sequence",
+    "interleave",
+]
 
 #: the anchors of each family start from its this many lightest archived designs
 ANCHOR_STARTS = 3
@@ -88,6 +102,75 @@ def level_solves(history: np.ndarray, archive: np.ndarray, n_var: int, levels: i
         k = int(np.flatnonzero(F[:, 1] <= e)[0])  # ordered by mass: the first is the lightest
         out.append(Solve(X[k].copy(), float(e)))
     return out
+
+
+def _answer(e: Evaluation, mgci_max: float | None) -> tuple[float, np.ndarray]:
+    """What COBYLA sees of an evaluation: (mass, g), g <= 0 feasible (the active constraints and the MGCI's
+    bound), non-finite values replaced by +-:data:`_NOT_FINITE`."""
+    g = np.asarray(e.active_constraint_vector(), dtype=float)
+    if mgci_max is not None:
+        g = np.append(g, MGCI_SCALE * (e.mgci - mgci_max))
+    return float(e.mass), np.nan_to_num(g, nan=_NOT_FINITE, posinf=_NOT_FINITE, neginf=-_NOT_FINITE)
+
+
+def _cobyla(
+    s: Solve, lo: np.ndarray, hi: np.ndarray, ask: Callable[[np.ndarray], tuple[float, np.ndarray]], budget: int
+) -> None:
+    """COBYLA on solve ``s`` in the scaled variables, ``ask`` giving (mass, g) at a design (deg, m); each new
+    point is asked once (COBYLA may ask for the same point again)."""
+    cache: dict[bytes, tuple[float, np.ndarray]] = {}
+
+    def at(u: np.ndarray) -> tuple[float, np.ndarray]:
+        key = np.asarray(u, dtype=float).tobytes()
+        if key not in cache:
+            cache[key] = ask(lo + (hi - lo) * np.clip(u, 0.0, 1.0))
+        return cache[key]
+
+    u0 = np.clip((np.asarray(s.start, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+    minimize(
+        lambda u: at(u)[0],
+        u0,
+        method="COBYLA",
+        constraints=[{"type": "ineq", "fun": lambda u: -at(u)[1]}],
+        bounds=[(0.0, 1.0)] * len(lo),
+        options={"rhobeg": RHOBEG, "tol": RHOEND, "maxiter": max(budget, len(lo) + 2)},
+    )
+
+
+def solve_sequence(
+    s: Solve, bounds: Bounds, evaluate: Callable[[np.ndarray], Evaluation], max_evaluations: int
+) -> tuple[list[np.ndarray], list[Evaluation]]:
+    """One solve run alone, in this process, ``evaluate`` giving the evaluation of one design (deg, m): the
+    designs it asked for, in order, and their evaluations. A worker runs a solve this way as one task
+    (COBYLA's own work then runs beside the other solves'); :func:`interleave` puts a round's sequences in the
+    order :func:`run_solves` evaluates them, which gives the same points (COBYLA is deterministic)."""
+    lo, hi = np.asarray(bounds.lower, dtype=float), np.asarray(bounds.upper, dtype=float)
+    xs: list[np.ndarray] = []
+    evals: list[Evaluation] = []
+
+    def ask(x: np.ndarray) -> tuple[float, np.ndarray]:
+        e = evaluate(x)
+        xs.append(x)
+        evals.append(e)
+        return _answer(e, s.mgci_max)
+
+    _cobyla(s, lo, hi, ask, max_evaluations)
+    return xs, evals
+
+
+def interleave(
+    sequences: list[tuple[list[np.ndarray], list[Evaluation]]], n_var: int
+) -> tuple[np.ndarray, list[Evaluation]]:
+    """A round's solve sequences in lock-step order: the k-th point of every solve that has one, in solve
+    order, for k = 0, 1, ... (the batches of :func:`run_solves`)."""
+    xs: list[np.ndarray] = []
+    evals: list[Evaluation] = []
+    for k in range(max((len(x) for x, _ in sequences), default=0)):
+        for x, e in sequences:
+            if k < len(x):
+                xs.append(x[k])
+                evals.append(e[k])
+    return (np.array(xs) if xs else np.zeros((0, n_var))), evals
 
 
 class _Abort(BaseException):
@@ -163,25 +246,9 @@ def run_solves(
     ev_all: list[Evaluation] = []
 
     def thread(i: int, s: Solve) -> None:
-        cache: dict[bytes, tuple[float, np.ndarray]] = {}
-
-        def at(u: np.ndarray) -> tuple[float, np.ndarray]:
-            key = np.asarray(u, dtype=float).tobytes()
-            if key not in cache:
-                cache[key] = steps.ask(i, lo + (hi - lo) * np.clip(u, 0.0, 1.0))
-            return cache[key]
-
         error: BaseException | None = None
         try:
-            u0 = np.clip((np.asarray(s.start, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
-            minimize(
-                lambda u: at(u)[0],
-                u0,
-                method="COBYLA",
-                constraints=[{"type": "ineq", "fun": lambda u: -at(u)[1]}],
-                bounds=[(0.0, 1.0)] * len(lo),
-                options={"rhobeg": RHOBEG, "tol": RHOEND, "maxiter": max(max_evaluations, len(lo) + 2)},
-            )
+            _cobyla(s, lo, hi, lambda x: steps.ask(i, x), max_evaluations)
         except _Abort:
             pass
         except BaseException as err:  # noqa: BLE001 - handed to the study's thread, which raises it
@@ -201,14 +268,7 @@ def run_solves(
             evals = evaluate(X)
             xs_all.extend(X)
             ev_all.extend(evals)
-            answers = {}
-            for (i, _), e in zip(batch, evals, strict=True):
-                g = np.asarray(e.active_constraint_vector(), dtype=float)
-                mgci_max = solves[i].mgci_max
-                if mgci_max is not None:
-                    g = np.append(g, MGCI_SCALE * (e.mgci - mgci_max))
-                answers[i] = (float(e.mass), np.nan_to_num(g, nan=_NOT_FINITE, posinf=_NOT_FINITE, neginf=-_NOT_FINITE))
-            steps.answer(answers)
+            steps.answer({i: _answer(e, solves[i].mgci_max) for (i, _), e in zip(batch, evals, strict=True)})
     finally:
         steps.stop()  # first: whatever interrupts what follows, no solve waits for an answer any more
         interrupted = False
