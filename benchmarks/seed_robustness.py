@@ -84,18 +84,20 @@ RANDOM20E = (
 )  # fmt: skip
 
 
+#: the named seed sets of ``--seeds``
+SEED_SETS = {
+    "random20": RANDOM20,
+    "random20b": RANDOM20B,
+    "random20c": RANDOM20C,
+    "random20d": RANDOM20D,
+    "random20e": RANDOM20E,
+}
+
+
 def parse_seeds(text: str) -> list[int]:
-    """``random20``, ``A-B`` (inclusive) or a comma-separated list."""
-    if text == "random20":
-        return list(RANDOM20)
-    if text == "random20b":
-        return list(RANDOM20B)
-    if text == "random20c":
-        return list(RANDOM20C)
-    if text == "random20d":
-        return list(RANDOM20D)
-    if text == "random20e":
-        return list(RANDOM20E)
+    """A name of :data:`SEED_SETS`, ``A-B`` (inclusive) or a comma-separated list."""
+    if text in SEED_SETS:
+        return list(SEED_SETS[text])
     if "-" in text:
         a, b = (int(v) for v in text.split("-"))
         return list(range(a, b + 1))

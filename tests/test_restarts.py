@@ -57,8 +57,9 @@ def _step(search: FamilySplitSearch, gen: int, g: Violation) -> np.ndarray:
     return X
 
 
-def _run(search: FamilySplitSearch, g: Violation, trace: list[dict[str, Any]] | None = None) -> int:
-    gen = 0
+def _run(search: FamilySplitSearch, g: Violation, trace: list[dict[str, Any]] | None = None, gen: int = 0) -> int:
+    """Run the search to its end from generation ``gen`` (told so far); each generation's X and counts go to
+    ``trace``. -> the last generation."""
     while search.has_next():
         gen += 1
         X = _step(search, gen, g)
@@ -145,19 +146,7 @@ def test_a_checkpoint_resumes_the_restarts_bit_for_bit(cut: int) -> None:
     restore_search(resumed, data, arrays)
     assert (resumed.pending, resumed.restarts, resumed.started) == (first.pending, first.restarts, first.started)
     rest: list[dict[str, Any]] = []
-    gen = cut
-    while resumed.has_next():
-        gen += 1
-        X = _step(resumed, gen, g)
-        rest.append(
-            {
-                "X": X,
-                "restarts": list(resumed.restarts),
-                "pending": dict(resumed.pending),
-                "n_iter": [a.n_iter for a in resumed.islands],
-                "perc": [a.termination.perc for a in resumed.islands],
-            }
-        )
+    assert _run(resumed, g, rest, gen=cut) == 30
     assert len(rest) == 30 - cut
     for a, b in zip(whole[cut:], rest, strict=True):
         assert np.array_equal(a["X"], b["X"])
