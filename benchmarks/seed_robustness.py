@@ -21,8 +21,9 @@ before any run with them. ``random20d`` were drawn the same way in a later sessi
 choice of one polish sweep for the time bound (docs/history.md, 'A cheaper search for the time bound
 (2026-12-20)') and before any run with it; ``random20e`` after a run of ``random20d`` had shown a family
 caught outside the feasible set, which made the search restart such a family (docs/history.md, 'A family
-caught outside the feasible set (2026-12-20)'), before any run with the restarts: the seeds of the shipped
-search's headline figures.
+caught outside the feasible set (2026-12-20)'), before any run with the restarts; ``random20f`` after 130
+generations instead of 200 had been chosen on seeds 1-20 (docs/history.md, 'Fewer generations for the time
+bound (2026-12-20)'), before any run with them: the seeds of the shipped search's headline figures.
 """
 
 from __future__ import annotations
@@ -84,6 +85,14 @@ RANDOM20E = (
 )  # fmt: skip
 
 
+#: drawn the same way, after 130 generations had been chosen for the time bound (on seeds 1-20), before any
+#: run of them
+RANDOM20F = (
+    449963137, 779312949, 996627490, 23818136, 747563043, 430238325, 550969455, 837242743, 398859307, 956897169,
+    255933441, 30866483, 513881227, 70139976, 211949817, 977135480, 225217616, 179989015, 412535282, 861803339,
+)  # fmt: skip
+
+
 #: the named seed sets of ``--seeds``
 SEED_SETS = {
     "random20": RANDOM20,
@@ -91,6 +100,7 @@ SEED_SETS = {
     "random20c": RANDOM20C,
     "random20d": RANDOM20D,
     "random20e": RANDOM20E,
+    "random20f": RANDOM20F,
 }
 
 

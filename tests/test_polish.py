@@ -189,6 +189,7 @@ def test_presets() -> None:
     assert AlgorithmSettings.from_table({"preset": "paper", "generations": 50}).generations == 50  # a key wins
     default = AlgorithmSettings.from_table({})
     assert default.preset == "default" and default.split_families and default.polish_sweeps == 1
+    assert (default.population, default.generations) == (40, 130)  # the paper's 200: preset = "paper"
     with pytest.raises(ConfigError, match="algorithm.preset"):
         AlgorithmSettings.from_table({"preset": "fast"})
     with pytest.raises(ConfigError, match="algorithm.polish_sweeps"):

@@ -222,6 +222,23 @@ def test_a_study_started_before_the_solves_resumes_without_them(tmp_path: Path) 
     assert json.loads((fresh / "summary.json").read_text())["solve_evaluations"] > 0
 
 
+@pytest.mark.parametrize("search", ["", "split_families = false\nrestart_generations = 0\n"])
+def test_a_study_whose_config_lacks_the_generations_resumes_to_its_checkpoint_s(tmp_path: Path, search: str) -> None:
+    """config.toml of a study run before it kept the resolved ``generations`` (the default then was 200, now
+    130): the resumed study, of two families or one population, runs to the generations of its checkpoint, not
+    to today's default."""
+    out = tmp_path / "old"
+    cfg = _write(tmp_path, SOLVED.replace("[algorithm]\n", "[algorithm]\n" + search) + NO_PICTURES)
+    assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--stop-after", "2"]) == 130
+    state = load_checkpoint(out)
+    assert state.config_raw["algorithm"]["generations"] == 4  # kept, resolved, by this version
+    del state.config_raw["algorithm"]["generations"]
+    write_snapshot(out, snapshot(state))
+    assert cli.main(["study", "resume", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["algorithm"]["generations"] == 4 and load_checkpoint(out).generation == 4
+
+
 def test_the_polish_follows_the_solves_in_the_history(tmp_path: Path) -> None:
     """Rounds of solves G + 1, G + 2, then polish sweeps G + 3, G + 4; every row counted once."""
     text = SOLVED.replace("polish_sweeps = 0", "polish_sweeps = 2\npolish_points = 3")

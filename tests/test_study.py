@@ -285,7 +285,9 @@ def test_missing_config_and_missing_checkpoint(tmp_path: Path, capsys: pytest.Ca
 def test_shipped_study_configs_validate() -> None:
     root = Path(__file__).resolve().parent.parent / "studies"
     full = StudyConfig.from_file(root / "wu2014-optimization.toml")
-    assert (full.algorithm.population, full.algorithm.generations) == (40, 200)  # paper Table 3
+    assert (full.algorithm.population, full.algorithm.generations) == (40, 130)  # Table 3: 40 x 200, below
+    paper = StudyConfig.from_file(root / "wu2014-paper-search.toml")
+    assert (paper.algorithm.population, paper.algorithm.generations) == (40, 200)  # paper Table 3
     assert full.bounds.lower == (45.0, 45.0, 45.0, 0.005, 0.120)  # paper Table 4
     assert full.bounds.upper == (135.0, 135.0, 90.0, 0.030, 0.300)
     ws = (

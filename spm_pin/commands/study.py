@@ -251,6 +251,7 @@ def _search_keys(config: StudyConfig) -> dict[str, Any]:
     """The algorithm keys whose defaults have changed between versions, as resolved (kept in config.toml)."""
     a = config.algorithm
     return {
+        "generations": a.generations,
         "split_families": a.split_families,
         "restart_generations": a.restart_generations,
         "beta_face_fraction": a.beta_face_fraction,
@@ -274,6 +275,7 @@ def _one_population_keys(algorithm: Any) -> dict[str, Any]:
         "beta_face_fraction": float(getattr(algorithm.initialization.sampling, "fraction", 0.0)),  # 0.1: uniform
         "mirror_prob": float(mutation.mirror_prob),
         "difference_prob": float(getattr(mutation, "difference_prob", 0.0)),
+        "generations": int(algorithm.termination.n_max_gen),
     }
 
 

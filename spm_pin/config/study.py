@@ -114,7 +114,7 @@ class AlgorithmSettings:
     meaning, unit and range in docs/configuration.md, '[algorithm]'; ``PRESETS`` for ``preset``."""
 
     population: int = 40
-    generations: int = 200
+    generations: int = 130
     crossover_prob: float = 0.9
     crossover_eta: float = 20.0
     crossover_var_prob: float = 0.5
@@ -183,7 +183,7 @@ class AlgorithmSettings:
             raise ConfigError(f"{where}.population", f"must lie in [{lowest}, 100000]{hint}, got {population}")
         return cls(
             population=population,
-            generations=get_int(table, "generations", where, 200, lo=1, hi=1_000_000),
+            generations=get_int(table, "generations", where, 130, lo=1, hi=1_000_000),
             crossover_prob=get_float(table, "crossover_prob", where, 0.9, lo=0.0, hi=1.0),
             crossover_eta=get_float(table, "crossover_eta", where, 20.0, lo=0.0, hi=1000.0, lo_open=True),
             crossover_var_prob=get_float(table, "crossover_var_prob", where, 0.5, lo=0.0, hi=1.0),

@@ -197,7 +197,7 @@ def _load_json(path: Path, out: Path) -> StudyState:
         raise CheckpointDamaged(f"arrays file name {name!r} is not of the form checkpoint-<hash>.npz")
     arrays = _read_arrays(path.parent / name, checked_field(doc, "arrays_sha256", str, "checkpoint"))
     body = checked_field(doc, "state", dict, "checkpoint")
-    config_raw = _restarts_as_it_ran(checked_field(body, "config", dict, "state"), body.get("search"))
+    config_raw = _as_it_ran(checked_field(body, "config", dict, "state"), body.get("search"))
     try:
         config = StudyConfig.from_config(config_raw, default_name=out.name)
     except SpmError as err:
@@ -259,16 +259,29 @@ def has_checkpoint(out: Path) -> bool:
     return (out / CHECKPOINT_NAME).is_file() or (out / LEGACY_CHECKPOINT_NAME).is_file()
 
 
-def _restarts_as_it_ran(config_raw: dict[str, Any], search: Any) -> dict[str, Any]:
-    """``config_raw`` with ``[algorithm] restart_generations = 0`` if the checkpoint's family search was
-    written before the restarts existed (its data has no ``restarts``) and its config does not set the key:
-    such a study resumes as it ran, without restarts, though the default now has them. Done here, before the
-    search is built from the config, because the search holds the setting."""
+def _as_it_ran(config_raw: dict[str, Any], search: Any) -> dict[str, Any]:
+    """``config_raw`` with the search keys whose defaults have changed set as the checkpoint's study ran,
+    where its config does not set them. Done here, before the search is built from the config, because the
+    search holds the settings:
+
+    - ``restart_generations = 0`` if its family search was written before the restarts existed (its data has
+      no ``restarts``): it resumes without restarts, though the default now has them;
+    - ``generations``, from the search's own termination (config.toml has kept the resolved count since the
+      default went from 200 to 130): it resumes to the generations it was started for.
+    """
     algorithm = config_raw.get("algorithm", {})
-    old = isinstance(search, dict) and search.get("class") == "FamilySplitSearch" and "restarts" not in search
-    if not old or not isinstance(algorithm, dict) or "restart_generations" in algorithm:
+    if not isinstance(algorithm, dict) or not isinstance(search, dict):
         return config_raw
-    return {**config_raw, "algorithm": {**algorithm, "restart_generations": 0}}
+    filled = dict(algorithm)
+    if search.get("class") == "FamilySplitSearch" and "restarts" not in search:
+        filled.setdefault("restart_generations", 0)
+    islands = search.get("islands")
+    if "generations" not in filled and isinstance(islands, list) and islands and isinstance(islands[0], dict):
+        termination = islands[0].get("termination")
+        n_max_gen = termination.get("n_max_gen") if isinstance(termination, dict) else None
+        if isinstance(n_max_gen, int) and not isinstance(n_max_gen, bool):
+            filled["generations"] = n_max_gen
+    return {**config_raw, "algorithm": filled}
 
 
 def load_checkpoint(out: Path, trust_pickle: bool = False) -> StudyState:
