@@ -1,4 +1,4 @@
-"""Wall time of the paper's study (40 x 200, studies/wu2014-optimization.toml) on this machine.
+"""Wall time of the paper's study (studies/wu2014-optimization.toml: 40 x 130, solves, polish) here.
 
     .venv/bin/python benchmarks/bench_study.py [--workers N] [--generations G] [--scheduler ADDR]
 

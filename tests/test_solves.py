@@ -222,6 +222,18 @@ def test_a_study_started_before_the_solves_resumes_without_them(tmp_path: Path) 
     assert json.loads((fresh / "summary.json").read_text())["solve_evaluations"] > 0
 
 
+def test_a_study_keeps_its_resolved_generations(tmp_path: Path) -> None:
+    """A config without ``generations`` runs today's default, 130, and its config.toml says so (a later
+    version with another default resumes it as it ran)."""
+    out = tmp_path / "s"
+    cfg = _write(tmp_path, SOLVED.replace("generations = 4\n", "") + NO_PICTURES)
+    assert "generations =" not in cfg.read_text()
+    assert cli.main(["study", "run", str(cfg), "--out", str(out), "--quiet", "--stop-after", "1"]) == 130
+    assert tomllib.loads((out / "config.toml").read_text())["algorithm"]["generations"] == 130
+    islands = load_checkpoint(out).algorithm.islands  # (one family in these bounds)
+    assert len(islands) >= 1 and all(a.termination.n_max_gen == 130 for a in islands)
+
+
 @pytest.mark.parametrize("search", ["", "split_families = false\nrestart_generations = 0\n"])
 def test_a_study_whose_config_lacks_the_generations_resumes_to_its_checkpoint_s(tmp_path: Path, search: str) -> None:
     """config.toml of a study run before it kept the resolved ``generations`` (the default then was 200, now

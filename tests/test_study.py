@@ -666,7 +666,8 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(
     for attribute in ("difference_prob", "difference_scale"):  # 0.1.0's MirrorPM had neither
         del old.__dict__[attribute]
     state.algorithm.mating.mutation = old
-    for key in ("split_families", "mirror_prob", "beta_face_fraction", "difference_prob"):  # as 0.1 wrote it
+    # as 0.1 wrote a config that did not set them (generations: 200 by default then, 130 now)
+    for key in ("split_families", "mirror_prob", "beta_face_fraction", "difference_prob", "generations"):
         state.config_raw["algorithm"].pop(key, None)
     from spm_pin.study import HISTORY_COLUMNS
 
@@ -689,6 +690,7 @@ def test_a_checkpoint_of_spm_pin_0_1_resumes_with_its_search(
     assert (algorithm["split_families"], algorithm["mirror_prob"], algorithm["difference_prob"]) == (False, 0.1, 0.0)
     saved = json.loads((out / "checkpoint.json").read_text())["state"]["config"]["algorithm"]
     assert (saved["split_families"], saved["mirror_prob"], saved["difference_prob"]) == (False, 0.1, 0.0)
+    assert algorithm["generations"] == saved["generations"] == 3  # the pickled search's, not today's default
     mutation = load_checkpoint(out).algorithm.mating.mutation  # rebuilt from the config, not unpickled
     assert (mutation.mirror_prob, mutation.difference_prob) == (0.1, 0.0)
     fresh = tmp_path / "fresh"
