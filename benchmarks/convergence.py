@@ -2,15 +2,15 @@
 runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
-                                               [--generations 200]
+                                               [--generations N]
                                                [--out benchmarks/convergence.json]
                                                [--also-reference FILE.json] [--check] [--quiet]
 
-``--generations`` (default 200, the paper's budget and that of the stored results) replaces the config's (the
-default study's is 130). For every seed s = 1..seeds, one run of ``factor`` times those generations (40 x
-1000) with the config's algorithm settings; the feasible front of the population after ``--generations``
-(40 x 200) is the short run's result. This is exactly the front of a separate 40 x 200 run with that
-seed: the termination criterion draws no random numbers and changes nothing else (checked with
+``--generations`` replaces the config's (the default study's is 130; the stored results are of 200, the
+paper's budget: ``--generations 200``). For every seed s = 1..seeds, one run of ``factor`` times those
+generations (40 x 1000) with the config's algorithm settings; the feasible front of the population after those
+generations (40 x 200) is the short run's result. This is exactly the front of a separate 40 x 200 run with
+that seed: the termination criterion draws no random numbers and changes nothing else (checked with
 ``--check``, which also runs the short runs separately and compares the fronts bitwise).
 The reference front is the non-dominated set of the feasible fronts of all long runs; the hypervolumes
 use the config's reference point (mass 12 kg, MGCI 1.0). Prints a markdown table (seed, HV of the
@@ -99,7 +99,7 @@ def main() -> None:
     parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--factor", type=int, default=5, help="length of the reference runs / the config's")
-    parser.add_argument("--generations", type=int, default=200, help="replaces the config's (default 200)")
+    parser.add_argument("--generations", type=int, help="replaces the config's (the stored results: 200)")
     parser.add_argument("--workers", type=int, default=0, help="0 = all cores")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "convergence.json"), help="JSON results")
     parser.add_argument("--check", action="store_true", help="also run each short run separately and compare")
@@ -107,11 +107,11 @@ def main() -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args()
     base = StudyConfig.from_file(args.config)
-    base = dataclasses.replace(
-        base,
-        parallel=ParallelSettings(workers=args.workers),
-        algorithm=dataclasses.replace(base.algorithm, generations=args.generations),
-    )
+    base = dataclasses.replace(base, parallel=ParallelSettings(workers=args.workers))
+    if args.generations is not None:
+        if args.generations < 1:
+            parser.error("--generations must be >= 1")
+        base = dataclasses.replace(base, algorithm=dataclasses.replace(base.algorithm, generations=args.generations))
     F_earlier = np.zeros((0, 2))
     if args.also_reference:  # read (and checked) before the runs, not after them
         try:

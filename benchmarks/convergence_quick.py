@@ -1,11 +1,11 @@
 """Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
 
     .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--first-seed 1] [--jobs 2] [--config PATH]
-                                                     [--generations 200] [--reference
+                                                     [--generations N] [--reference
                                                      benchmarks/convergence.json] [--out FILE.json] [--quiet]
 
-``--generations`` (default 200, the paper's budget and that of the stored results) replaces the config's
-(the default study's is 130).
+``--generations`` replaces the config's (the default study's is 130; the stored results are of 200, the
+paper's budget: ``--generations 200``).
 
 Runs seeds first-seed .. first-seed + seeds - 1 of the config's study (``jobs`` runs at a time, each
 evaluated in-process) and prints each run's hypervolume, its ratio to the reference HV of ``--reference``
@@ -61,13 +61,15 @@ def _count_generation(_state, _wall: float) -> None:
             _DONE.value += 1
 
 
-def _config(path: str, generations: int) -> StudyConfig:
-    """The config at ``path`` with ``generations`` generations."""
+def _config(path: str, generations: int | None) -> StudyConfig:
+    """The config at ``path``, with ``generations`` generations if given."""
     cfg = StudyConfig.from_file(path)
+    if generations is None:
+        return cfg
     return dataclasses.replace(cfg, algorithm=dataclasses.replace(cfg.algorithm, generations=generations))
 
 
-def _short_run(args: tuple[str, int, int]) -> tuple[int, float, float, int, float, int]:
+def _short_run(args: tuple[str, int, int | None]) -> tuple[int, float, float, int, float, int]:
     """(seed, HV, fraction of the front with alpha1 > 90 deg, front size, wall time, number of the front's
     alpha1-mirror images that cannot reach the workspace) of one run."""
     config_path, seed, generations = args
@@ -99,13 +101,13 @@ def main() -> None:
     parser.add_argument("--config", default=str(ROOT / "studies" / "wu2014-optimization.toml"))
     parser.add_argument("--seeds", type=int, default=5, help="number of seeds")
     parser.add_argument("--first-seed", type=int, default=1, help="the first seed")
-    parser.add_argument("--generations", type=int, default=200, help="replaces the config's (default 200)")
+    parser.add_argument("--generations", type=int, help="replaces the config's (the stored results: 200)")
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time")
     parser.add_argument("--reference", default=str(ROOT / "benchmarks" / "convergence.json"))
     parser.add_argument("--out", default="", help="also write the figures to this JSON file (atomically)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args()
-    if args.seeds < 1 or args.first_seed < 0 or args.jobs < 1 or args.generations < 1:
+    if args.seeds < 1 or args.first_seed < 0 or args.jobs < 1 or (args.generations or 1) < 1:
         parser.error("--seeds, --jobs and --generations must be >= 1 and --first-seed >= 0")
     try:
         hv_ref = float(args.reference)
@@ -114,7 +116,7 @@ def main() -> None:
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     done = ctx.Value("q", 0)
-    total = args.seeds * args.generations
+    total = args.seeds * _config(args.config, args.generations).algorithm.generations
     bar = Progress(total, label="generations", mode=progress_mode(args.quiet), line_file=sys.stderr)
     with ctx.Pool(args.jobs, initializer=_init_job, initargs=(done,)) as pool, bar:
         jobs = pool.map_async(

@@ -23,7 +23,8 @@ choice of one polish sweep for the time bound (docs/history.md, 'A cheaper searc
 caught outside the feasible set, which made the search restart such a family (docs/history.md, 'A family
 caught outside the feasible set (2026-12-20)'), before any run with the restarts; ``random20f`` after 130
 generations instead of 200 had been chosen on seeds 1-20 (docs/history.md, 'Fewer generations for the time
-bound (2026-12-20)'), before any run with them: the seeds of the shipped search's headline figures.
+bound (2026-12-20)'), before any run with them; ``random20g`` after 20 polish points a sweep instead of 40 had
+been chosen on seeds 1-20, before any run with them: the seeds of the shipped search's headline figures.
 """
 
 from __future__ import annotations
@@ -93,6 +94,14 @@ RANDOM20F = (
 )  # fmt: skip
 
 
+#: drawn the same way, after 20 polish points a sweep instead of 40 had been chosen (on seeds 1-20), before
+#: any run of them
+RANDOM20G = (
+    285123253, 14637084, 82688667, 802096351, 811868352, 156804720, 933306327, 834355428, 553825573, 521844044,
+    32061750, 178707808, 96959359, 807516613, 425092022, 805683294, 686353967, 489164220, 801936903, 635966033,
+)  # fmt: skip
+
+
 #: the named seed sets of ``--seeds``
 SEED_SETS = {
     "random20": RANDOM20,
@@ -101,6 +110,7 @@ SEED_SETS = {
     "random20d": RANDOM20D,
     "random20e": RANDOM20E,
     "random20f": RANDOM20F,
+    "random20g": RANDOM20G,
 }
 
 

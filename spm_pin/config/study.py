@@ -129,7 +129,7 @@ class AlgorithmSettings:
     solve_levels: int = 24
     solve_evaluations: int = 60
     polish_sweeps: int = 1
-    polish_points: int = 40
+    polish_points: int = 20
     polish_step_deg: float = 1.0
     preset: str = "default"
 
@@ -200,7 +200,7 @@ class AlgorithmSettings:
             solve_levels=get_int(table, "solve_levels", where, 24, lo=0, hi=1000),
             solve_evaluations=get_int(table, "solve_evaluations", where, 60, lo=10, hi=100_000),
             polish_sweeps=get_int(table, "polish_sweeps", where, 1, lo=0, hi=100),
-            polish_points=get_int(table, "polish_points", where, 40, lo=1, hi=10_000),
+            polish_points=get_int(table, "polish_points", where, 20, lo=1, hi=10_000),
             polish_step_deg=get_float(table, "polish_step_deg", where, 1.0, lo=0.0, hi=45.0, lo_open=True),
             preset=preset,
         )
