@@ -1,5 +1,5 @@
-"""Convergence of the study's search at the paper's budget (40 x 200) against a reference front from 5x longer
-runs.
+"""Convergence of the study's search at its budget (the paper's: --generations 200) against a reference front
+from 5x longer runs.
 
     .venv/bin/python benchmarks/convergence.py [--seeds 5] [--factor 5] [--workers N] [--config PATH]
                                                [--generations N]
@@ -112,6 +112,15 @@ def main() -> None:
         if args.generations < 1:
             parser.error("--generations must be >= 1")
         base = dataclasses.replace(base, algorithm=dataclasses.replace(base.algorithm, generations=args.generations))
+    try:  # a stored result of another budget is not overwritten by accident
+        stored = json.loads(Path(args.out).read_text(encoding="utf-8")).get("generations")
+    except (OSError, ValueError, AttributeError):
+        stored = None
+    if stored is not None and stored != base.algorithm.generations:
+        parser.error(
+            f"--out {args.out} holds a run of {stored} generations, this one has {base.algorithm.generations}: "
+            f"pass --generations {stored}, or another --out"
+        )
     F_earlier = np.zeros((0, 2))
     if args.also_reference:  # read (and checked) before the runs, not after them
         try:

@@ -1,4 +1,4 @@
-"""Quick proxy of benchmarks/convergence.py: only the short runs (40 x 200), against a stored reference HV.
+"""Quick proxy of benchmarks/convergence.py: only the short runs, against a stored reference HV.
 
     .venv/bin/python benchmarks/convergence_quick.py [--seeds 5] [--first-seed 1] [--jobs 2] [--config PATH]
                                                      [--generations N] [--reference
@@ -107,7 +107,12 @@ def main() -> None:
     parser.add_argument("--out", default="", help="also write the figures to this JSON file (atomically)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args()
-    if args.seeds < 1 or args.first_seed < 0 or args.jobs < 1 or (args.generations or 1) < 1:
+    if (
+        args.seeds < 1
+        or args.first_seed < 0
+        or args.jobs < 1
+        or (args.generations is not None and args.generations < 1)
+    ):
         parser.error("--seeds, --jobs and --generations must be >= 1 and --first-seed >= 0")
     try:
         hv_ref = float(args.reference)

@@ -5,12 +5,13 @@
 Issue 13 measured the study before the speed work at 35 s of generations on its machine; this machine's
 speed varies by up to 2 times within minutes, so the shipped study is timed against that one in alternated
 pairs (before, shipped, before, shipped, ...), each the whole ``spm-pin study run
-studies/wu2014-optimization.toml`` of its own checkout in a temporary folder, 2 local workers (the config's),
-pictures included. ``--before`` is checked out with ``git worktree`` (this repository's history is needed)
-into a temporary folder and run with this venv. Prints, per pair, the search's time (``summary.json``:
-generations, local solves and polish) and the whole command's, the ratio shipped / before, and three
-estimates of the shipped search's time on issue 13's machine (``--reference-s`` times the median of the
-pairs' ratios, the ratio of the sums, the ratio of the fastest runs).
+studies/wu2014-optimization.toml`` of its own checkout in a temporary folder, with the config's workers (all
+cores), pictures included; in each pair the study before runs first. ``--before`` is checked out with ``git
+worktree`` (this repository's history is needed) into a temporary folder and run with this venv. Prints, per
+pair, the search's time (``summary.json``: generations, local solves and polish) and the whole command's, the
+ratio shipped / before, and three estimates of the shipped search's time on issue 13's machine
+(``--reference-s`` times the median of the pairs' ratios, the ratio of the sums, the ratio of the fastest
+runs).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -47,10 +49,16 @@ def main() -> None:
     args = parser.parse_args()
     if args.pairs < 1:
         parser.error("--pairs must be >= 1")
+    found = subprocess.run(["git", "-C", str(ROOT), "cat-file", "-e", f"{args.before}^{{commit}}"], check=False)
+    if found.returncode != 0:
+        parser.error(f"--before {args.before}: no such commit here (a shallow clone? git fetch --unshallow)")
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a kill cleans up like Ctrl-C
     with tempfile.TemporaryDirectory() as tmp:
         before = Path(tmp) / "before"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(before), args.before], check=True)
         try:
+            subprocess.run(
+                ["git", "-C", str(ROOT), "worktree", "add", "--detach", str(before), args.before], check=True
+            )
             rows = []
             for k in range(args.pairs):
                 b = run_study(before, Path(tmp) / f"before-{k}")
@@ -63,6 +71,7 @@ def main() -> None:
                 )
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(before)], check=False)
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "prune"], check=False)
     ratios = [s[0] / b[0] for b, s in rows]
     by_median = statistics.median(ratios)
     by_sums = sum(s[0] for _, s in rows) / sum(b[0] for b, _ in rows)
