@@ -139,6 +139,80 @@ def test_batched_jacobian_and_conditioning_match_reference(id1: Design) -> None:
         assert ic[k] == pytest.approx(s[-1] / s[0], abs=1e-10)
 
 
+def _with_singular_values(sv: tuple[float, float, float], seed: int) -> np.ndarray:
+    """U diag(sv) V^T for random orthogonal U, V: a matrix whose 1/kappa is sv_min / sv_max."""
+    rng = np.random.default_rng(seed)
+    U = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    V = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    return U @ np.diag(sv) @ V.T
+
+
+@pytest.mark.parametrize(
+    "sv",
+    [
+        (1.0, 1.0, 1.0),  # isotropic
+        (2.0, 2.0, 1.0),  # double largest
+        (2.0, 1.0, 1.0),  # double smallest
+        (1.0, 1.0 - 1e-9, 0.3),  # nearly double largest
+        (1.0, 0.3, 0.3 * (1 + 1e-9)),  # nearly double smallest
+        (1.0, 1e-9, 1e-9),  # two tiny
+        (1.0, 1.0, 1e-9),  # one tiny
+        (3.0, 0.5, 0.0),  # singular
+        (5.0, 2.0, 1.0),  # well separated
+    ],
+)
+def test_inverse_condition_at_repeated_and_tiny_singular_values(sv: tuple[float, float, float]) -> None:
+    """The closed form keeps an SVD's accuracy (absolute error ~ eps) where the characteristic polynomial
+    alone loses half the digits: at (nearly) repeated singular values, as every coaxial SPM has at tilt 0."""
+    J = np.stack([_with_singular_values(sv, seed) for seed in range(20)])
+    ic = kin.inverse_condition(J)
+    s = np.linalg.svd(J, compute_uv=False)
+    np.testing.assert_allclose(ic, s[:, 2] / s[:, 0], rtol=0, atol=2e-15)
+    np.testing.assert_allclose(ic, min(sv) / max(sv), rtol=0, atol=1e-14)
+
+
+def test_inverse_condition_of_the_grid_matches_an_svd() -> None:
+    """1/kappa over a grid with tilt 0 (repeated singular values) for a coaxial and a general SPM, and random
+    designs, against ``numpy.linalg.svd``; zero and non-finite Jacobians give 0."""
+    rng = np.random.default_rng(11)
+    grid = kin.workspace_grid(12, 10, 12)
+    designs = [
+        Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659),
+        Design.from_degrees(90, 90, 90, 0.01, 0.2, gamma=35.0),
+    ]
+    designs += [
+        Design.from_degrees(rng.uniform(45, 120), rng.uniform(45, 120), rng.uniform(45, 90), 0.01, 0.2, **kw)
+        for kw in ({}, {"gamma": 40.0}) * 5
+    ]
+    checked = 0
+    for d in designs:
+        ik = kin.inverse_kinematics(d, kin.orientation_matrix(*grid.T))
+        J = kin.kinematic_jacobian(ik.v, ik.w, kin.u_axes(d))[ik.reachable]
+        J = J[np.all(np.isfinite(J), axis=(1, 2))]
+        s = np.linalg.svd(J, compute_uv=False)
+        np.testing.assert_allclose(kin.inverse_condition(J), s[:, 2] / s[:, 0], rtol=0, atol=1e-14)
+        checked += len(J)
+    assert checked > 4000
+    odd = np.array([np.zeros((3, 3)), np.full((3, 3), np.nan), np.diag([1.0, np.inf, 1.0])])
+    assert np.array_equal(kin.inverse_condition(odd), np.zeros(3))
+
+
+def test_ik_axes_match_eq3_of_the_returned_angles() -> None:
+    """The IK's v_i, found without trigonometric calls, are Eq. 3 of its input angles, for both
+    architectures and every working mode, also where legs cannot close (the clamped angles)."""
+    grid = kin.workspace_grid(6, 19, 6, tilt_max=math.pi)
+    for d in (
+        Design.from_degrees(47.2, 70, 88.4, 0.012, 0.1659),
+        Design.from_degrees(60, 70, 90, 0.01, 0.2, gamma=35.0),
+    ):
+        for mode in ((1, 1, 1), (-1, 1, -1)):
+            ik = kin.inverse_kinematics(d, kin.orientation_matrix(*grid.T), mode)
+            assert 0 < ik.reachable.sum() < len(grid)
+            assert np.all((ik.theta_in > -math.pi) & (ik.theta_in <= math.pi))
+            V = np.stack([[ref_v(i, th[i], d.alpha1, d.gamma) for i in range(3)] for th in ik.theta_in])
+            np.testing.assert_allclose(ik.v, V, rtol=0, atol=1e-14)
+
+
 def test_ik_then_fk_returns_the_orientation_for_every_working_mode(id1: Design) -> None:
     modes = [(a, b, c) for a in (1, -1) for b in (1, -1) for c in (1, -1)]
     for p, t, s in ORIENTATIONS[:4]:

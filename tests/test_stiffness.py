@@ -419,6 +419,61 @@ def test_singular_stiffness_gives_finite_large_compliance() -> None:
     np.testing.assert_allclose(X[1], np.diag(1.0 / np.arange(1.0, 7.0)), rtol=1e-12)
 
 
+def _inverse_extended(K: np.ndarray) -> np.ndarray:
+    """K^-1 of a stack (n, 6, 6) by Gauss-Jordan elimination with partial pivoting in numpy's long double
+    (64-bit mantissa on x86): the reference against which the float64 solvers' errors are measured."""
+    n = K.shape[0]
+    A = np.concatenate([K.astype(np.longdouble), np.broadcast_to(np.eye(6, dtype=np.longdouble), K.shape)], axis=2)
+    A = A.copy()
+    idx = np.arange(n)
+    for c in range(6):
+        piv = np.argmax(np.abs(A[:, c:, c]), axis=1) + c
+        row = A[idx, piv].copy()
+        A[idx, piv] = A[:, c]
+        A[:, c] = row / row[:, c : c + 1]
+        for r in range(6):
+            if r != c:
+                A[:, r] -= A[:, r, c : c + 1] * A[:, c]
+    return A[:, :, 6:]
+
+
+@pytest.mark.skipif(np.finfo(np.longdouble).eps > 1e-18, reason="needs an extended-precision long double")
+@pytest.mark.parametrize(
+    "x",
+    [
+        ID_I,
+        ID_III,
+        (95.16103365472665, 97.14203158349983, 81.77609302281495, 0.02968816344395584, 0.21137221318821525),
+        (60.0, 70.0, 90.0, 0.01, 0.2, 35.0),  # a general SPM
+    ],
+)
+def test_moment_compliance_is_as_accurate_as_a_pivoted_solve(x: tuple[float, ...]) -> None:
+    """moment_compliance (block elimination, Eq. 27) against the inverse of the same K in extended precision
+    over the grid: at every point its error (relative to the point's largest entry) is within 1e-12 or twice
+    that of solve_spd (pivoted LU). The third design, whose rotation deflection reaches 1e4 rad, and the
+    general one have points near a singularity, which moment_compliance hands to solve_spd."""
+    from spm_pin.stiffness import mechanism_stiffness, moment_compliance
+    from spm_pin.stiffness.vjm import _condensed, _summed_blocks
+
+    d = Design.from_degrees(*x[:5], **({"gamma": x[5]} if len(x) > 5 else {}))
+    st = StiffnessSettings()
+    grid = workspace_grid(12, 10, 12)
+    ik = inverse_kinematics(d, orientation_matrix(*grid.T))
+    v, w = ik.v[ik.reachable], ik.w[ik.reachable]
+    K = mechanism_stiffness(d, st, v, w)
+    exact = _inverse_extended(K)[:, :, 3:]
+    rhs = np.zeros((len(K), 6, 3))
+    rhs[:, 3:, :] = np.eye(3)
+
+    def error(C: np.ndarray) -> np.ndarray:
+        return np.asarray(np.abs(C - exact).max(axis=(1, 2)) / np.abs(exact).max(axis=(1, 2)), dtype=float)
+
+    err, err_lu = error(moment_compliance(d, st, v, w)), error(solve_spd(K, rhs))
+    assert np.all(err <= np.maximum(1e-12, 2.0 * err_lu))
+    _, ok = _condensed(*_summed_blocks(d, st, v, w))
+    assert ok.any() and ok.all() == (x in (ID_I, ID_III))  # the fallback is exercised
+
+
 def test_rigid_actuator_limit() -> None:
     d = Design.from_degrees(*ID_I)
     ori = np.radians(np.array(ORIENTATIONS_DEG))

@@ -16,7 +16,7 @@ from ..design import Design
 from ..kinematics.ik import IKResult
 from ..peaks import first_peak
 from ..stiffness.settings import StiffnessSettings
-from ..stiffness.vjm import cartesian_compliance, mechanism_stiffness, solve_spd
+from ..stiffness.vjm import cartesian_compliance, moment_compliance
 from .symmetry import GridReduction
 
 __all__ = ["grid_deflections"]
@@ -64,13 +64,10 @@ def grid_deflections(
 
 def _worst_per_point(design: Design, st: StiffnessSettings, red: GridReduction, class_ik: IKResult) -> Array:
     """The worst |deflection| of each component over the moment box at every grid point, (6, n), from the
-    classes' IK: K (Eq. B.1) per class, K^-1 [0; I], then diag(Rz, Rz) C Rz^T to every grid point with
-    c = cos g, s = sin g written out, point-major arrays (numpy's reductions over axes of length 3 cost
-    more than the arithmetic)."""
-    K = mechanism_stiffness(design, st, class_ik.v, class_ik.w)
-    rhs = np.zeros(K.shape[:-2] + (6, 3))
-    rhs[:, 3:, :] = np.eye(3)
-    Cm = solve_spd(K, rhs)  # (m, 6, 3): K^-1 [0; I] (Eq. 27)
+    classes' IK: K^-1 [0; I] per class (Eq. 27, :func:`spm_pin.stiffness.moment_compliance`), then
+    diag(Rz, Rz) C Rz^T to every grid point with c = cos g, s = sin g written out, point-major arrays
+    (numpy's reductions over axes of length 3 cost more than the arithmetic)."""
+    Cm = moment_compliance(design, st, class_ik.v, class_ik.w)  # (m, 6, 3): K^-1 [0; I] (Eq. 27)
     n = red.class_of_point.shape[0]
     M = np.ascontiguousarray(Cm.transpose(1, 2, 0))[:, :, red.class_of_point].reshape(2, 3, 3, n)
     c, s = red.rot_of_point[:, 0, 0], red.rot_of_point[:, 1, 0]

@@ -6,6 +6,7 @@ Axes arrays are (n, 3, 3) indexed [sample, leg, xyz]; input angles ``theta_in`` 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -71,7 +72,8 @@ def w_star(beta: float) -> Array:
 def w_axes(design: Design, Q: ArrayLike) -> Array:
     """w_i = Q w_i* (Eq. 4): (n, 3, 3) rotations -> (n, 3, 3) [sample, leg, xyz]."""
     Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
-    return np.einsum("nij,lj->nli", Q, w_star(design.beta))
+    w = Q.reshape(-1, 3) @ w_star(design.beta).T  # one matrix product: [3 n + xyz, leg]
+    return w.reshape(-1, 3, 3).transpose(0, 2, 1)
 
 
 def v_axes(design: Design, theta_in: ArrayLike) -> Array:
@@ -127,7 +129,9 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
     b_i = m_i s1 rho sqrt(1 - c^2), so the working mode m_i = +1 selects b_i > 0 (docs/conventions.md, 'Legs
     and working modes'). With gamma = 0 (coaxial), u . w = -w_z and (rho, mu) are those of (w_x, w_y) from +y,
     shifted by eta_i. Where w_i = +-u_i (rho = 0) the leg closes for every theta_i if c1 (u . w) = c2 (a
-    serial singularity, b_i = 0): theta_i = mu is returned there.
+    serial singularity, b_i = 0): theta_i = mu is returned there. cos(theta_i) and sin(theta_i) follow from
+    cos(mu), sin(mu), c and sqrt(1 - c^2) without trigonometric calls; they give v_i (Eq. 3) and theta_i
+    = atan2, in (-pi, pi].
 
     Args:
         design: the design.
@@ -136,31 +140,49 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
     """
     mode = np.asarray(design.working_mode if working_mode is None else working_mode, dtype=float)
     w = w_axes(design, Q)
-    s1, c1, c2 = np.sin(design.alpha1), np.cos(design.alpha1), np.cos(design.alpha2)
+    n = w.shape[0]
+    wc = w.transpose(2, 0, 1).copy()  # component-major (3, n, 3): contiguous operands
+    s1, c1, c2 = math.sin(design.alpha1), math.cos(design.alpha1), math.cos(design.alpha2)
     if design.is_coaxial:
-        rho = np.hypot(w[..., 0], w[..., 1])
-        mu = ETA + np.arctan2(w[..., 0], w[..., 1])
-        u_dot_w = -w[..., 2]
+        ex, en = wc[0], wc[1]  # w . e_x and w . n of leg i's frame, turned back by eta_i: mu - eta_i from +y
+        u_dot_w = -wc[2]
     else:
         se, ce = np.sin(ETA), np.cos(ETA)
-        sg, cg = np.sin(design.gamma), np.cos(design.gamma)
-        wx = ce * w[..., 0] + se * w[..., 1]  # w in leg i's frame
-        wy = -se * w[..., 0] + ce * w[..., 1]
-        w_n = cg * wy + sg * w[..., 2]
-        rho = np.hypot(wx, w_n)
-        mu = np.arctan2(wx, w_n)
-        u_dot_w = sg * wy - cg * w[..., 2]
+        sg, cg = math.sin(design.gamma), math.cos(design.gamma)
+        ex = ce * wc[0] + se * wc[1]  # w in leg i's frame
+        wy = -se * wc[0] + ce * wc[1]
+        en = cg * wy + sg * wc[2]
+        u_dot_w = sg * wy - cg * wc[2]
+    rho = np.sqrt(ex * ex + en * en)
+    num = c2 - c1 * u_dot_w
     with np.errstate(divide="ignore", invalid="ignore"):
-        c = (c2 - c1 * u_dot_w) / (s1 * rho)
+        c = num / (s1 * rho)
+        sin_mu, cos_mu = ex / rho, en / rho
     # w_i along u_i: closed for every theta_i when the leg's two arcs span exactly the angle between them
-    flat = (rho < 1e-12) & (np.abs(c2 - c1 * u_dot_w) <= 1e-12)
-    c = np.where(flat, 1.0, c)
-    c = np.where(np.isfinite(c), c, np.inf)
+    at_axis = rho < 1e-12
+    if np.any(at_axis):
+        c = np.where(at_axis & (np.abs(num) <= 1e-12), 1.0, c)
+        sin_mu, cos_mu = np.where(at_axis, 0.0, sin_mu), np.where(at_axis, 1.0, cos_mu)  # mu = 0 there
+        c = np.where(np.isfinite(c), c, np.inf)
     excess = np.maximum(np.abs(c) - 1.0, 0.0)
-    excess = np.where(np.isfinite(excess), excess, 1e6)
-    theta = mu - mode * np.arccos(np.clip(c, -1.0, 1.0))
-    theta = (theta + np.pi) % (2.0 * np.pi) - np.pi
-    return IKResult(theta, excess, np.all(excess == 0.0, axis=-1), w, v_axes(design, theta))
+    if not np.all(np.isfinite(excess)):
+        excess = np.where(np.isfinite(excess), excess, 1e6)
+    ca = np.clip(c, -1.0, 1.0)  # cos and sin of acos(c), the leg's half-opening
+    sa = mode * np.sqrt(1.0 - ca * ca)
+    ct = cos_mu * ca + sin_mu * sa  # theta_i (- eta_i when coaxial) = mu - m_i acos(c), its cosine and sine
+    st = sin_mu * ca - cos_mu * sa
+    theta = np.arctan2(st, ct)
+    v = np.empty((n, 3, 3))
+    if design.is_coaxial:
+        theta = theta + ETA  # Eq. 3 with gamma = 0: v = [sin(theta - eta) s1, cos(theta - eta) s1, -c1]
+        theta = np.where(theta > np.pi, theta - 2.0 * np.pi, theta)
+        v[..., 0], v[..., 1], v[..., 2] = st * s1, ct * s1, -c1
+    else:
+        v[..., 0] = -se * sg * c1 + (ce * st - se * cg * ct) * s1  # Eq. 3
+        v[..., 1] = ce * sg * c1 + (se * st + ce * cg * ct) * s1
+        v[..., 2] = -cg * c1 + sg * ct * s1
+    reachable = (excess[:, 0] == 0.0) & (excess[:, 1] == 0.0) & (excess[:, 2] == 0.0)
+    return IKResult(theta, excess, reachable, w, v)
 
 
 def solve_ik(design: Design, orientation: ArrayLike) -> Array:

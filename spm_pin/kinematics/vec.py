@@ -1,8 +1,9 @@
-"""Explicit component algebra of stacked 3-vectors, for the evaluation's fused kernels.
+"""Explicit component algebra of stacked 3-vectors and symmetric 3 x 3 matrices, for the fused kernels.
 
 A vector field is a tuple (x, y, z) of equal-shape arrays (e.g. (n, 3 legs) each): one numpy operation per
 component instead of ``np.cross`` / ``einsum`` on small trailing axes, whose per-call overhead dominates at
-the sizes of one design (a few hundred samples; docs/performance.md, 'Where the time goes').
+the sizes of one design (a few hundred samples; docs/performance.md, 'Where the time goes'). A symmetric
+3 x 3 field is the tuple of its six upper entries (00, 01, 02, 11, 12, 22).
 """
 
 from __future__ import annotations
@@ -12,11 +13,29 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Vec", "split", "join", "cross", "cross3", "dot", "scale", "add", "sub"]
+__all__ = [
+    "Vec",
+    "Sym",
+    "SYM_INDEX",
+    "split",
+    "join",
+    "cross",
+    "cross3",
+    "dot",
+    "scale",
+    "add",
+    "sub",
+    "sym_inverse",
+    "sym_apply",
+]
 
 Array = NDArray[Any]
 #: a stacked 3-vector as its three components, each of the same shape
 Vec = tuple[Array, Array, Array]
+#: a stacked symmetric 3 x 3 matrix as its six upper entries (00, 01, 02, 11, 12, 22)
+Sym = tuple[Array, Array, Array, Array, Array, Array]
+#: the (row, column) of each entry of a :data:`Sym`
+SYM_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
 def split(a: Array) -> Vec:
@@ -60,3 +79,24 @@ def add(a: Vec, b: Vec) -> Vec:
 def sub(a: Vec, b: Vec) -> Vec:
     """a - b."""
     return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
+def sym_inverse(S: Sym) -> tuple[Sym, Array]:
+    """The inverse of a symmetric 3 x 3 field by its adjugate, and the determinant.
+
+    Exact algebra, so as accurate as the matrix is conditioned: a caller with near-singular matrices checks
+    the determinant (inf / nan where it is 0).
+    """
+    a, b, c, d, e, f = S
+    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
+    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
+    det = a * A00 + b * A01 + c * A02
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (A00 / det, A01 / det, A02 / det, A11 / det, A12 / det, A22 / det), det
+
+
+def sym_apply(S: Sym, v: Vec) -> Vec:
+    """S v for a symmetric 3 x 3 field S and a vector field v."""
+    a, b, c, d, e, f = S
+    x, y, z = v
+    return a * x + b * y + c * z, b * x + d * y + e * z, c * x + e * y + f * z

@@ -17,8 +17,9 @@ from ..design import Design
 from ..errors import ConfigError
 from ..kinematics.ik import inverse_kinematics, require_reachable, u_axes
 from ..kinematics.orientation import orientation_matrix
+from ..kinematics.vec import SYM_INDEX, Sym, Vec, add, cross, dot, scale, sym_apply, sym_inverse
 from ..peaks import first_peak
-from .beam import arc_compliance, link_compliances, link_frames
+from .beam import arc_compliance, link_compliances
 from .settings import StiffnessSettings
 
 __all__ = [
@@ -26,6 +27,7 @@ __all__ = [
     "leg_compliance",
     "leg_stiffness",
     "mechanism_stiffness",
+    "moment_compliance",
     "cartesian_stiffness",
     "cartesian_compliance",
     "DeflectionResult",
@@ -38,21 +40,6 @@ Array = NDArray[np.float64]
 
 #: relative regularization of a (diagonally scaled) singular Cartesian stiffness
 _SINGULAR_JITTER = 1e-14
-
-
-def _inv3_sym(A: Array) -> Array:
-    """Inverse of a stack of symmetric 3 x 3 matrices by the adjugate. (..., 3, 3)."""
-    a, b, c = A[..., 0, 0], A[..., 0, 1], A[..., 0, 2]
-    d, e, f = A[..., 1, 1], A[..., 1, 2], A[..., 2, 2]
-    adj = np.empty(A.shape)
-    adj[..., 0, 0] = d * f - e * e
-    adj[..., 0, 1] = adj[..., 1, 0] = c * e - b * f
-    adj[..., 0, 2] = adj[..., 2, 0] = b * e - c * d
-    adj[..., 1, 1] = a * f - c * c
-    adj[..., 1, 2] = adj[..., 2, 1] = b * c - a * e
-    adj[..., 2, 2] = a * d - b * b
-    det = a * adj[..., 0, 0] + b * adj[..., 0, 1] + c * adj[..., 0, 2]
-    return adj / det[..., None, None]
 
 
 def leg_compliance(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
@@ -72,35 +59,78 @@ def leg_compliance(design: Design, settings: StiffnessSettings, v: Array, w: Arr
     return C
 
 
-def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> tuple[Array, Array, Array, Array]:
-    """Reduced leg compliance M = N^T C_leg N of :func:`leg_stiffness`, inverted blockwise.
+#: the entries of a local arc compliance (:func:`arc_compliance`) that the in-plane / out-of-plane decoupling
+#: makes zero, which :func:`_leg_blocks` leaves out
+_DECOUPLED = np.ones((6, 6), dtype=bool)
+for _group in ((0, 1, 5), (2, 3, 4)):
+    _DECOUPLED[np.ix_(_group, _group)] = False
 
-    Only the 4 x 4 M = N^T C_leg N = [[M_tt, m_ta], [m_ta^T, m_aa]] is formed. With the local
-    frames of :func:`link_frames`, R_2^T a_hat = e_z for the distal link, so its share is
-    [R_2 C_tt R_2^T, R_2 C_tr e_z, (C_rr)_zz]; the proximal share takes a_hat in the proximal frame,
-    a_1 = R_1^T a_hat. The actuator adds (a_hat . u_i)^2 / K_act to m_aa. M is inverted by its Schur
-    complement s = m_aa - m^T M_tt^-1 m.
 
-    Returns M_tt^-1 (n, 3, 3, 3), g = M_tt^-1 m (n, 3, 3), 1/s (n, 3), a_hat (n, 3, 3).
+def _frame_terms(C: list[list[float]], x: Vec, y: Vec) -> tuple[Vec, Vec]:
+    """F C_tt F^T (translational block of an arc compliance in the base frame), F = [x y z] the arc's
+    orthonormal local frame, as X' x^T + Y' y^T + c22 I: with C_tt = [[c00, c01, 0], [c01, c11, 0],
+    [0, 0, c22]] it is X x^T + Y y^T + c22 z z^T, X = c00 x + c01 y, Y = c01 x + c11 y, and z z^T =
+    I - x x^T - y y^T gives X' = X - c22 x, Y' = Y - c22 y. Returns (X', Y'), each component (3, n)."""
+    c22 = C[2][2]
+    Xp = add(scale(C[0][0] - c22, x), scale(C[0][1], y))
+    Yp = add(scale(C[0][1], x), scale(C[1][1] - c22, y))
+    return Xp, Yp
+
+
+def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> tuple[Sym, Vec, Array, Vec]:
+    """Reduced leg compliance M = N^T C_leg N of :func:`leg_stiffness`, inverted blockwise, in components.
+
+    Only the 4 x 4 M = N^T C_leg N = [[M_tt, m_ta], [m_ta^T, m_aa]] is formed. With the local frames
+    F_1 = [x_1 y_1 z_1], F_2 = [x_2 y_2 z_2] of :func:`link_frames`, F_2^T a_hat = e_z for the distal link,
+    so its share is [F_2 C_tt F_2^T, F_2 C_tr e_z, (C_rr)_zz]; the proximal share takes a_hat in the proximal
+    frame, a_1 = F_1^T a_hat. The arcs' in-plane and out-of-plane groups decouple (:func:`arc_compliance`),
+    which leaves C_tr e_z = (c05, c15, 0), C_tr a_1 = (c05 a_1z, c15 a_1z, c23 a_1x + c24 a_1y) and
+    a_1^T C_rr a_1 = c33 a_1x^2 + 2 c34 a_1x a_1y + c44 a_1y^2 + c55 a_1z^2. The actuator adds
+    (a_hat . u_i)^2 / K_act = a_1x^2 / K_act to m_aa. M is inverted by its Schur complement
+    s = m_aa - m^T M_tt^-1 m.
+
+    v, w: (n, 3, 3) [sample, leg, xyz]. Returns M_tt^-1 (six entries), g = M_tt^-1 m, 1/s and a_hat, each
+    component (3, n) [leg, sample].
     """
     E, G = design.material.E, design.material.G
-    C1 = arc_compliance(design.R, design.alpha1, design.a, E, G)
-    C2 = arc_compliance(design.R, design.alpha2, design.a, E, G)
-    u = u_axes(design)  # (3, 3) [leg, xyz]; exactly -z for the coaxial SPM
-    F1, F2 = link_frames(u, v, w)  # (n, 3, 3, 3)
-    a_hat = F2[..., 2]  # (v x w)/|v x w|, (n, 3, 3)
-    a1 = np.einsum("nlji,nlj->nli", F1, a_hat)  # a_hat in the proximal frame
-    F1T, F2T = np.swapaxes(F1, -1, -2), np.swapaxes(F2, -1, -2)
-    Mtt = F1 @ C1[:3, :3] @ F1T + F2 @ C2[:3, :3] @ F2T
-    mta = np.einsum("nlij,jk,nlk->nli", F1, C1[:3, 3:], a1) + np.einsum("nlij,j->nli", F2, C2[:3, 5])
-    maa = np.einsum("nli,ij,nlj->nl", a1, C1[3:, 3:], a1) + C2[5, 5]
+    C1a = arc_compliance(design.R, design.alpha1, design.a, E, G)
+    C2a = arc_compliance(design.R, design.alpha2, design.a, E, G)
+    assert not (np.any(C1a[_DECOUPLED]) or np.any(C2a[_DECOUPLED]))
+    C1, C2 = C1a.tolist(), C2a.tolist()  # Python floats: a numpy scalar times an array costs more
+    # component- and leg-major copies (3 xyz, 3 legs, n): contiguous operands, none broadcast along a short
+    # axis (numpy's inner loops would then run over 3 elements)
+    n = v.shape[0]
+    uc = np.broadcast_to(u_axes(design).T[:, :, None], (3, 3, n)).copy()  # -z when coaxial
+    vc = v.transpose(2, 1, 0).copy()
+    wc = w.transpose(2, 1, 0).copy()
+    x1: Vec = (uc[0], uc[1], uc[2])  # proximal frame: x = u_i, z = (u_i x v_i)/|.|, y = z x x
+    x2: Vec = (vc[0], vc[1], vc[2])  # distal frame: x = v_i, z = (v_i x w_i)/|.| = a_hat, y = z x x
+    z1 = _unit(cross(x1, x2))
+    a = _unit(cross(x2, (wc[0], wc[1], wc[2])))
+    y1, y2 = cross(z1, x1), cross(a, x2)
+    a1x, a1y, a1z = dot(x1, a), dot(y1, a), dot(z1, a)  # a_hat in the proximal frame
+    (X1, Y1), (X2, Y2) = _frame_terms(C1, x1, y1), _frame_terms(C2, x2, y2)
+    c22 = C1[2][2] + C2[2][2]
+    Mtt: Sym = tuple(  # type: ignore[assignment]
+        X1[i] * x1[j] + Y1[i] * y1[j] + X2[i] * x2[j] + Y2[i] * y2[j] + (c22 if i == j else 0.0) for i, j in SYM_INDEX
+    )
+    mta = add(
+        add(scale(a1z, add(scale(C1[0][5], x1), scale(C1[1][5], y1))), scale(C1[2][3] * a1x + C1[2][4] * a1y, z1)),
+        add(scale(C2[0][5], x2), scale(C2[1][5], y2)),
+    )
+    maa = C1[3][3] * a1x**2 + 2.0 * C1[3][4] * a1x * a1y + C1[4][4] * a1y**2 + C1[5][5] * a1z**2 + C2[5][5]
     if math.isfinite(settings.actuator_stiffness):
-        a_u = np.einsum("nli,li->nl", a_hat, u)  # a_hat . u_i, leg by leg
-        maa = maa + a_u**2 / settings.actuator_stiffness  # actuator spring about u_i
-    Ainv = _inv3_sym(Mtt)
-    g = np.einsum("nlij,nlj->nli", Ainv, mta)  # M_tt^-1 m
-    s_inv = 1.0 / (maa - np.einsum("nli,nli->nl", mta, g))  # Schur complement^-1, (n, 3)
-    return Ainv, g, s_inv, a_hat
+        maa = maa + a1x**2 / float(settings.actuator_stiffness)  # actuator spring about u_i (a_hat . u_i = a_1x)
+    Ainv, _ = sym_inverse(Mtt)
+    g = sym_apply(Ainv, mta)  # M_tt^-1 m
+    s_inv = 1.0 / (maa - dot(mta, g))  # Schur complement^-1
+    return Ainv, g, s_inv, a
+
+
+def _unit(x: Vec) -> Vec:
+    n = np.sqrt(dot(x, x))
+    n = np.where(n > 0.0, n, 1.0)
+    return x[0] / n, x[1] / n, x[2] / n
 
 
 def leg_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
@@ -115,25 +145,103 @@ def leg_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Arra
 
     v, w: (n, 3, 3) axes from the inverse kinematics.
     """
-    Ainv, g, s_inv, a_hat = _leg_blocks(design, settings, v, w)
-    K = np.empty(v.shape[:-1] + (6, 6))
-    K[..., :3, :3] = Ainv + s_inv[..., None, None] * g[..., :, None] * g[..., None, :]
-    K[..., :3, 3:] = -(s_inv[..., None] * g)[..., :, None] * a_hat[..., None, :]
-    K[..., 3:, :3] = np.swapaxes(K[..., :3, 3:], -1, -2)
-    K[..., 3:, 3:] = s_inv[..., None, None] * a_hat[..., :, None] * a_hat[..., None, :]
-    return K
+    Ainv, g, s_inv, a = _leg_blocks(design, settings, v, w)
+    K = np.empty((6, 6) + s_inv.shape)  # [row, column, leg, sample]
+    sg = scale(s_inv, g)
+    for k, (i, j) in enumerate(SYM_INDEX):
+        K[i, j] = K[j, i] = Ainv[k] + sg[i] * g[j]
+        K[3 + i, 3 + j] = K[3 + j, 3 + i] = s_inv * a[i] * a[j]
+    for i in range(3):
+        for j in range(3):
+            K[i, 3 + j] = K[3 + j, i] = -sg[i] * a[j]
+    return K.transpose(3, 2, 0, 1).copy()
+
+
+def _summed_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> tuple[Sym, Array, Sym]:
+    """K = sum_i K_i (Eq. B.1) as its blocks: K_tt (six entries), K_tr (3, 3, n) and K_rr (six entries),
+    each entry (n,), from the leg blocks of :func:`_leg_blocks` (one reduction over the legs)."""
+    Ainv, g, s_inv, a = _leg_blocks(design, settings, v, w)
+    sg = scale(s_inv, g)
+    terms = np.empty((21,) + s_inv.shape)  # [entry, leg, sample]
+    for k, (i, j) in enumerate(SYM_INDEX):
+        np.add(Ainv[k], sg[i] * g[j], out=terms[k])
+        np.multiply(s_inv * a[i], a[j], out=terms[15 + k])
+    for i in range(3):
+        for j in range(3):
+            np.multiply(sg[i], a[j], out=terms[6 + 3 * i + j])
+    S = terms[:, 0] + terms[:, 1] + terms[:, 2]  # over the legs
+    return tuple(S[:6]), -S[6:15].reshape(3, 3, -1), tuple(S[15:])  # type: ignore[return-value]
 
 
 def mechanism_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
     """K = sum_i K_i (Eq. B.1) from the IK axes v, w (n, 3, 3), summing the blocks of :func:`leg_stiffness`
     over the legs. (n, 6, 6), base frame, about O, [translation; rotation]."""
-    Ainv, g, s_inv, a_hat = _leg_blocks(design, settings, v, w)
-    K = np.empty(v.shape[:1] + (6, 6))
-    K[:, :3, :3] = Ainv.sum(axis=1) + np.einsum("nl,nli,nlj->nij", s_inv, g, g)
-    K[:, :3, 3:] = -np.einsum("nl,nli,nlj->nij", s_inv, g, a_hat)
-    K[:, 3:, :3] = np.swapaxes(K[:, :3, 3:], -1, -2)
-    K[:, 3:, 3:] = np.einsum("nl,nli,nlj->nij", s_inv, a_hat, a_hat)
+    Ktt, Ktr, Krr = _summed_blocks(design, settings, v, w)
+    return _assemble(Ktt, Ktr, Krr)
+
+
+def _assemble(Ktt: Sym, Ktr: Array, Krr: Sym) -> Array:
+    """The (n, 6, 6) stiffness of its blocks (entries (n,))."""
+    K = np.empty(Ktt[0].shape + (6, 6))
+    for k, (i, j) in enumerate(SYM_INDEX):
+        K[..., i, j] = K[..., j, i] = Ktt[k]
+        K[..., 3 + i, 3 + j] = K[..., 3 + j, 3 + i] = Krr[k]
+    K[..., :3, 3:] = np.moveaxis(Ktr, -1, 0)
+    K[..., 3:, :3] = np.swapaxes(K[..., :3, 3:], -1, -2)
     return K
+
+
+#: below this determinant of the diagonally scaled K_tt or rotational Schur complement S (1 for a diagonal
+#: matrix, 0 for a singular one), :func:`moment_compliance` hands a point to :func:`solve_spd` (pivoted,
+#: regularized); above it both are within 1e-12 relative of the exact inverse
+#: (docs/performance.md, 'The kernels of the fourth session (2026-12-20)')
+_CONDENSED_MIN_DET = 1e-3
+
+
+def moment_compliance(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
+    """C_m = K^-1 [0; I] (Eq. 27), the twist [translation; rotation] per unit moment about O: (n, 6, 3).
+
+    By block elimination of K = [[K_tt, K_tr], [K_tr^T, K_rr]] (Eq. B.1, :func:`mechanism_stiffness`):
+    S = K_rr - K_tr^T K_tt^-1 K_tr (the rotational stiffness with the translation free), C_m = [-K_tt^-1
+    K_tr S^-1; S^-1], with the 3 x 3 inverses by their adjugates. Where K_tt or S is poorly conditioned (a
+    determinant below 1e-3 of the product of its diagonal, where the adjugates lose digits to the
+    cancellation in S) or the result is not finite, the point goes to :func:`solve_spd` on the assembled K
+    instead, so C_m is as accurate as the pivoted solve there and finite at a singularity.
+
+    v, w: (n, 3, 3) axes from the inverse kinematics.
+    """
+    Ktt, Ktr, Krr = _summed_blocks(design, settings, v, w)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        Cm, ok = _condensed(Ktt, Ktr, Krr)
+    if not np.all(ok):
+        bad = ~ok
+        rhs = np.zeros((int(bad.sum()), 6, 3))
+        rhs[:, 3:, :] = np.eye(3)
+        K = _assemble(tuple(e[bad] for e in Ktt), Ktr[..., bad], tuple(e[bad] for e in Krr))  # type: ignore[arg-type]
+        Cm[bad] = solve_spd(K, rhs)
+    return Cm
+
+
+def _condensed(Ktt: Sym, Ktr: Array, Krr: Sym) -> tuple[Array, NDArray[np.bool_]]:
+    """C_m of :func:`moment_compliance` by block elimination, (n, 6, 3), and where it is trusted, (n,)."""
+    T, det_t = sym_inverse(Ktt)
+    H = np.empty_like(Ktr)  # K_tt^-1 K_tr
+    for j in range(3):
+        H[:, j] = sym_apply(T, (Ktr[0, j], Ktr[1, j], Ktr[2, j]))
+    S: Sym = tuple(  # type: ignore[assignment]
+        Krr[k] - (Ktr[0, i] * H[0, j] + Ktr[1, i] * H[1, j] + Ktr[2, i] * H[2, j]) for k, (i, j) in enumerate(SYM_INDEX)
+    )
+    Y, det_s = sym_inverse(S)
+    Cm = np.empty(Ktt[0].shape + (6, 3))
+    for k, (i, j) in enumerate(SYM_INDEX):
+        Cm[:, 3 + i, j] = Cm[:, 3 + j, i] = Y[k]
+    for i in range(3):
+        x = sym_apply(Y, (H[i, 0], H[i, 1], H[i, 2]))  # row i of -C_m's top: (H S^-1)[i, :]
+        for j in range(3):
+            Cm[:, i, j] = -x[j]
+    ok = (det_t > _CONDENSED_MIN_DET * Ktt[0] * Ktt[3] * Ktt[5]) & (det_s > _CONDENSED_MIN_DET * S[0] * S[3] * S[5])
+    ok &= np.all(np.isfinite(Cm), axis=(-2, -1))
+    return Cm, np.asarray(ok, dtype=bool)
 
 
 def _ik(design: Design, orientations_rad: ArrayLike, check_reachable: bool) -> tuple[Array, Array, Array]:
@@ -238,13 +346,10 @@ def worst_deflections(
     if ori.shape[0] == 0:
         raise ConfigError("workspace", "no orientations to evaluate")
     v, w, reachable = _ik(design, ori, not skip_unreachable)
-    K = mechanism_stiffness(design, settings, v, w)
-    rhs = np.zeros(K.shape[:-2] + (6, 3))
-    rhs[..., 3:, :] = np.eye(3)
-    Cm = np.abs(solve_spd(K, rhs))  # (n, 6, 3): K^-1 [0; I] (Eq. 27)
-    m = np.asarray(settings.moment_box)
-    weighted = Cm * m
-    per_point = weighted.sum(axis=-1) if settings.moment_set == "box" else weighted.max(axis=-1)
+    Cm = np.abs(moment_compliance(design, settings, v, w))  # (n, 6, 3): K^-1 [0; I] (Eq. 27)
+    m0, m1, m2 = (float(x) for x in settings.moment_box)
+    d0, d1, d2 = Cm[..., 0] * m0, Cm[..., 1] * m1, Cm[..., 2] * m2  # (n, 6) each
+    per_point = d0 + d1 + d2 if settings.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
     per_point = np.where(reachable[:, None], per_point, 0.0)
     worst = per_point.max(axis=0)
     k_t = first_peak(per_point[:, :3].max(axis=1))  # the first point of a tie (grid symmetry)
