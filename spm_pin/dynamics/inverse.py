@@ -16,8 +16,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
 from ..errors import UnreachableError
+from ..kinematics import vec
 from ..kinematics.ik import u_axes, v_axes, w_axes
-from ..kinematics.rates import admissible_velocity_map, leg_accelerations_given_inputs, leg_rates_given_inputs
+from ..kinematics.legs import passive_angles, platform_x
 from ..model.closed_loop import SpmModel
 from ..peaks import first_peak
 from .trajectory import Trajectory, eq30_trajectory
@@ -27,6 +28,7 @@ __all__ = [
     "TorqueResult",
     "tree_torques",
     "inverse_dynamics",
+    "closed_loop_torques",
     "cached_model",
     "trajectory_torques",
     "multiplier_solve",
@@ -34,6 +36,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
+
+#: legs k + 1 and k + 2 of leg k (0-based): column k of A^-1 det A is a_(k+1) x a_(k+2)
+_NEXT, _AFTER_NEXT = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 #: gravity [m/s^2], along -z (docs/conventions.md, 'Base frame and gravity'); Pinocchio's default
 #: model.gravity
@@ -98,24 +103,91 @@ def inverse_dynamics(
         traj: the motion.
         external_moment: (3,) or (n, 3) moment on the platform [N m], base frame.
     """
-    Q, th = traj.Q, traj.theta_in
-    v_ax, w_ax = v_axes(spm.design, th), w_axes(spm.design, Q)
     u = u_axes(spm.design)
-    rates = leg_rates_given_inputs(v_ax, w_ax, traj.omega, traj.theta_dot, u)
-
-    acc = leg_accelerations_given_inputs(v_ax, w_ax, traj.omega, traj.omega_dot, rates, traj.theta_ddot, u)
-    n, nv = len(traj), spm.model.nv
-    q = spm.configuration(Q, th)
-    vq = np.zeros((n, nv))
-    aq = np.zeros((n, nv))
-    vq[:, spm.idx_v] = rates
-    aq[:, spm.idx_v] = acc
-    tau_tree = tree_torques(spm, q, vq, aq, num_threads)
-    G_legs, Jinv = admissible_velocity_map(v_ax, w_ax, u)  # (n, leg, joint, k), A^-1 B
-    tau_dyn = np.einsum("nljk,nlj->nk", G_legs, tau_tree[:, spm.idx_v])  # tau = G^T tau_tree
-    m = np.broadcast_to(np.asarray(external_moment, dtype=float), (n, 3))
-    tau_ext = -np.einsum("nik,ni->nk", Jinv, m)  # -J^-T m (Eq. 18), J^-1 = A^-1 B
+    U: vec.Vec = (u[:, 0], u[:, 1], u[:, 2])
+    V, W = vec.split(v_axes(spm.design, traj.theta_in)), vec.split(w_axes(spm.design, traj.Q))
+    omega, omega_dot = vec.split(traj.omega[:, None, :]), vec.split(traj.omega_dot[:, None, :])
+    tau_dyn, tau_ext = closed_loop_torques(
+        spm, traj.theta_in, U, V, W, omega, omega_dot, platform_x(traj.Q), external_moment,
+        (traj.theta_dot, traj.theta_ddot), num_threads,
+    )  # fmt: skip
     return _torque_result(traj.t, tau_dyn, tau_ext)
+
+
+def closed_loop_torques(
+    spm: SpmModel,
+    theta_in: Array,
+    U: vec.Vec,
+    V: vec.Vec,
+    W: vec.Vec,
+    omega: vec.Vec,
+    omega_dot: vec.Vec,
+    p: vec.Vec,
+    external_moment: ArrayLike,
+    input_rates: tuple[Array, Array] | None = None,
+    num_threads: int | None = None,
+) -> tuple[Array, Array]:
+    """Eq. 18 for n mechanism states, written out in components: (tau_dynamic, tau_external), (n, 3) [N m].
+
+    The joint rates and accelerations (Eqs. 13, 14), the joint angles
+    (:func:`spm_pin.kinematics.legs.passive_angles`), one ``rneaInParallel`` on the cut tree
+    (:func:`tree_torques`) and tau_a = G^T tau_tree - J^-T m without
+    forming G: column k of G holds the joint rates for theta_dot = e_k, omega_k = J^-1 e_k, so with
+    f_l = tau_psi_l P_l + tau_xi_l X_l and F = sum_l f_l, (G^T tau)_k = tau_theta_k + omega_k . F - u_k . f_k,
+    and J^-1 = A^-1 B with column k of A^-1 equal to a_(k+1) x a_(k+2) / det A.
+
+    Args:
+        spm: the model of the design.
+        theta_in: (n, 3) input angles [rad].
+        U: the actuated axes, components (3 legs,); V, W: the axes v_i, w_i, components (n, 3).
+        omega, omega_dot: the platform's angular velocity [rad/s] and acceleration [rad/s^2], components
+            (n, 1).
+        p: :func:`spm_pin.kinematics.legs.platform_x` of the orientations.
+        external_moment: (3,) or (n, 3) moment on the platform [N m], base frame.
+        input_rates: (theta_dot, theta_ddot), (n, 3) each; None: from omega and omega_dot by the closure
+            (Eqs. 6, 8), infinite at a serial singularity.
+        num_threads: of ``rneaInParallel`` (:func:`tree_torques`).
+    """
+    om, omd = omega, omega_dot
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = vec.cross(V, W)  # a_i = v_i x w_i (Eq. 7a)
+        uxv = vec.cross(U, V)
+        b = vec.dot(uxv, W)  # b_i = (u_i x v_i) . w_i (Eq. 7b)
+        a2 = vec.dot(A, A)
+        # psi_dot = ((r x w) . a) / |a|^2 = r . P and xi_dot = ((v x r) . a) / |a|^2 = r . X (Eq. 13)
+        P = vec.scale(1.0 / a2, vec.cross(W, A))
+        X = vec.scale(1.0 / a2, vec.cross(A, V))
+        th_d = vec.dot(A, om) / b if input_rates is None else input_rates[0]  # theta_dot = J omega (Eq. 8)
+        r = vec.sub(om, vec.scale(th_d, U))
+        psi_d, xi_d = vec.dot(r, P), vec.dot(r, X)
+        oxw = vec.cross(om, W)
+        if input_rates is None:
+            c = psi_d * th_d * vec.dot(A, uxv) + xi_d * vec.dot(A, oxw)  # closure bias (Eq. 6 differentiated)
+            th_dd = (vec.dot(A, omd) - c) / b
+        else:
+            th_dd = input_rates[1]
+        r2 = vec.sub(vec.sub(omd, vec.add(vec.scale(psi_d * th_d, uxv), vec.scale(xi_d, oxw))), vec.scale(th_dd, U))
+        psi_dd, xi_dd = vec.dot(r2, P), vec.dot(r2, X)  # Eq. 14
+        psi, xi = passive_angles(spm.design, U, V, W, p)
+        n = theta_in.shape[0]
+        q, vq, aq = np.zeros((n, spm.model.nq)), np.zeros((n, spm.model.nv)), np.zeros((n, spm.model.nv))
+        iq, iv = spm.idx_q, spm.idx_v
+        q[:, iq[:, 0]], q[:, iq[:, 1]], q[:, iq[:, 2]] = theta_in, psi, xi
+        vq[:, iv[:, 0]], vq[:, iv[:, 1]], vq[:, iv[:, 2]] = th_d, psi_d, xi_d
+        aq[:, iv[:, 0]], aq[:, iv[:, 1]], aq[:, iv[:, 2]] = th_dd, psi_dd, xi_dd
+        tau = tree_torques(spm, q, vq, aq, num_threads)  # the cut tree, with gravity
+        t_th, t_psi, t_xi = tau[:, iv[:, 0]], tau[:, iv[:, 1]], tau[:, iv[:, 2]]  # (n, 3 legs)
+        # tau_a = G^T tau_tree - J^-T m (Eq. 18), G never formed (docstring)
+        f = vec.add(vec.scale(t_psi, P), vec.scale(t_xi, X))
+        F = tuple(x[:, 0:1] + x[:, 1:2] + x[:, 2:3] for x in f)  # sum over the legs, (n, 1) per component
+        col = vec.cross(tuple(x[:, _NEXT] for x in A), tuple(x[:, _AFTER_NEXT] for x in A))  # type: ignore[arg-type]
+        det = vec.dot(A, col)[:, :1]
+        omk = vec.scale(b / det, col)
+        tau_dyn = t_th + vec.dot(omk, F) - vec.dot(U, f)  # type: ignore[arg-type]
+        m = np.asarray(external_moment, dtype=float)
+        mx, my, mz = (m[0], m[1], m[2]) if m.ndim == 1 else (m[:, 0:1], m[:, 1:2], m[:, 2:3])
+        tau_ext = -(omk[0] * mx + omk[1] * my + omk[2] * mz)  # -J^-T m
+    return tau_dyn, tau_ext
 
 
 def _torque_result(t: Array, tau_dyn: Array, tau_ext: Array) -> TorqueResult:

@@ -13,11 +13,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..design import Design
-from .ik import ETA, w_axes
-from .orientation import rodrigues_batch, rot_x, rot_z_batch
-from .vec import cross3
+from . import vec
+from .ik import ETA, u_axes, v_axes, w_axes
 
-__all__ = ["LegGeometry", "joint_angles", "body_frame", "proximal_link"]
+__all__ = ["LegGeometry", "joint_angles", "platform_x", "passive_angles", "body_frame", "proximal_link"]
 
 Array = NDArray[Any]
 
@@ -45,40 +44,56 @@ class LegGeometry:
 
 def joint_angles(design: Design, Q: ArrayLike, theta_in: ArrayLike) -> Array:
     """Joint angles [theta_i, psi_i, xi_i] per leg of the assembled mechanism
-    (docs/conventions.md, 'Joint names and joint angles').
+    (docs/conventions.md, 'Joint names and joint angles'), by :func:`passive_angles`.
 
-    With S_i = Rz(eta_i) Rot(u_leg, theta_i) the proximal body's frame (Rz(eta_i - theta_i) when coaxial):
-    psi_i = signed angle about v0 from w_ref to S_i^T w_i;
-    Rot(w*, xi_i) = Rx(-eps) D_i^T Q Rz(eta_i), D_i = S_i Rot(v0, psi_i).
     Q: (n, 3, 3); theta_in: (n, 3) [rad] -> (n, 3 legs, 3 joints) [rad].
     """
     Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
     th = np.asarray(theta_in, dtype=float).reshape(-1, 3)
-    p = LegGeometry(design)
-    w = w_axes(design, Q)  # (n, leg, xyz)
-    if design.is_coaxial:
-        S = rot_z_batch(ETA - th)  # proximal (sliding-unit) frames (n, leg, 3, 3)
-    else:
-        S = rot_z_batch(ETA) @ rodrigues_batch(p.u_leg, th)
-    w_loc = np.einsum("nlji,nlj->nli", S, w)  # S^T w
-    v0, w_ref = p.v0, p.w_ref
-    cross = cross3(w_ref, w_loc)
-    num = cross @ v0
-    den = w_loc @ w_ref - (v0 @ w_ref) * (w_loc @ v0)
-    psi = np.arctan2(num, den)
-    D = S @ rodrigues_batch(v0, psi)  # distal frames
-    Rz_eta = rot_z_batch(ETA)
-    Rxi = rot_x(-p.eps) @ np.swapaxes(D, -1, -2) @ Q[:, None] @ Rz_eta  # (n, leg, 3, 3)
-    vee = 0.5 * np.stack(
-        [
-            Rxi[..., 2, 1] - Rxi[..., 1, 2],
-            Rxi[..., 0, 2] - Rxi[..., 2, 0],
-            Rxi[..., 1, 0] - Rxi[..., 0, 1],
-        ],
-        axis=-1,
-    )
-    xi = np.arctan2(vee @ p.w_leg, 0.5 * (np.trace(Rxi, axis1=-2, axis2=-1) - 1.0))
+    u = u_axes(design)
+    U: vec.Vec = (u[:, 0], u[:, 1], u[:, 2])
+    psi, xi = passive_angles(design, U, vec.split(v_axes(design, th)), vec.split(w_axes(design, Q)), platform_x(Q))
     return np.stack([th, psi, xi], axis=-1)
+
+
+def platform_x(Q: ArrayLike) -> vec.Vec:
+    """p_i = Q Rz(eta_i) e_x, the platform's reference direction of leg i's xi joint.
+
+    Q: (n, 3, 3) -> components (n, 3 legs).
+    """
+    ex = np.stack([np.cos(ETA), np.sin(ETA), np.zeros(3)], axis=-1)  # (leg, xyz)
+    return vec.split(np.einsum("nij,lj->nli", np.asarray(Q, dtype=float).reshape(-1, 3, 3), ex))
+
+
+def passive_angles(design: Design, U: vec.Vec, V: vec.Vec, W: vec.Vec, p: vec.Vec) -> tuple[Array, Array]:
+    """psi_i and xi_i [rad] (n, 3 legs) of the assembled mechanism from its axes, in the base frame.
+
+    With S_i the proximal body's frame, N = S_i n_leg = (v_i - cos(a1) u_i) / sin(a1) completes u_i to
+    the leg's plane and w_ref = cos(a1 + a2) u_i + sin(a1 + a2) N is S_i w_ref. psi_i is the signed angle
+    about v_i from w_ref to w_i. xi_i is the angle about w* of Rx(-eps) D_i^T Q Rz(eta_i), read off its
+    action on e_x (perpendicular to w*): D_i^T p = the components of Rot(v_i, -psi_i) p on S_i e_x,
+    S_i e_y, S_i e_z, with p = Q Rz(eta_i) e_x (docs/conventions.md, 'Joint names and joint angles').
+
+    U: the actuated axes u_i, components (3 legs,) or (n, 3); V, W: v_i, w_i (n, 3) per component; p: of
+    :func:`platform_x`.
+    """
+    a1, a2, b, g = design.alpha1, design.alpha2, design.beta, design.gamma
+    eps = g + a1 + a2 + b - math.pi
+    Nv = vec.scale(1.0 / math.sin(a1), vec.sub(V, vec.scale(math.cos(a1), U)))
+    Wref = vec.add(vec.scale(math.cos(a1 + a2), U), vec.scale(math.sin(a1 + a2), Nv))
+    psi = np.arctan2(vec.dot(vec.cross(Wref, W), V), vec.dot(W, Wref) - vec.dot(V, Wref) * vec.dot(W, V))
+    cp, sp = np.cos(psi), np.sin(psi)
+    vp = vec.dot(V, p)
+    pr = vec.add(vec.sub(vec.scale(cp, p), vec.scale(sp, vec.cross(V, p))), vec.scale(vp * (1.0 - cp), V))
+    sg, cg = math.sin(g), math.cos(g)
+    ex = vec.cross(U, Nv)
+    ey = vec.add(vec.scale(sg, U), vec.scale(cg, Nv))
+    ez = vec.sub(vec.scale(sg, Nv), vec.scale(cg, U))
+    yy, yz = vec.dot(pr, ey), vec.dot(pr, ez)
+    ce, se = math.cos(eps), math.sin(eps)
+    zx, zy, zz = vec.dot(pr, ex), ce * yy + se * yz, ce * yz - se * yy  # Rx(-eps) y
+    xi = np.arctan2(zy * math.cos(b) - zz * math.sin(b), zx)
+    return psi, xi
 
 
 def body_frame(angle: float) -> Array:
