@@ -1,7 +1,8 @@
 """Benchmarks of the dynamics: median wall time [ms] (time.perf_counter) of
 
 - closed-loop inverse dynamics along a 1,000-sample Eq. 30 trajectory (target <= 2 ms), with and without
-  building the trajectory (IK, rates);
+  building the trajectory (IK, rates), with ``rneaInParallel``'s default threads (2 from 500 samples on a
+  2-core machine) and with one (on one core, ``taskset -c 1``, two threads only take turns);
 - building / updating the Pinocchio model for a new design (target < 5 ms), and the URDF path;
 - ``trajectory_torques`` for both Eq. 30 trajectories x 200 samples (the optimizer's g7);
 - the evaluation's torque kernel (``spm_pin.dynamics.kernel.TorqueKernel``: Eq. 18 contracted without forming
@@ -52,6 +53,11 @@ def main() -> None:
         (
             "inverse dynamics, 1000 samples (trajectory given)",
             median_ms(lambda: inverse_dynamics(spm, traj, (5, 5, 5)), rep),
+            "<= 2",
+        ),
+        (
+            "the same, rneaInParallel on one thread",
+            median_ms(lambda: inverse_dynamics(spm, traj, (5, 5, 5), num_threads=1), rep),
             "<= 2",
         ),
         (

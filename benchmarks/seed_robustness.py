@@ -24,7 +24,8 @@ caught outside the feasible set, which made the search restart such a family (do
 caught outside the feasible set (2026-12-20)'), before any run with the restarts; ``random20f`` after 130
 generations instead of 200 had been chosen on seeds 1-20 (docs/history.md, 'Fewer generations for the time
 bound (2026-12-20)'), before any run with them; ``random20g`` after 20 polish points a sweep instead of 40 had
-been chosen on seeds 1-20, before any run with them: the seeds of the shipped search's headline figures.
+been chosen on seeds 1-20, before any run with them; ``random20h`` in a fourth session, after the shared
+kernels were rewritten (which changes the search's path in the last bits), before any run with them.
 """
 
 from __future__ import annotations
@@ -102,6 +103,15 @@ RANDOM20G = (
 )  # fmt: skip
 
 
+#: drawn the same way in a fourth session (2026-12-20), after the shared kernels had been rewritten (the
+#: search's path changes in the last bits), before any run of them
+#: (docs/performance.md, 'The kernels of the fourth session (2026-12-20)')
+RANDOM20H = (
+    800264559, 246658862, 955940665, 507398368, 878490018, 221156942, 703203860, 430063476, 693215383, 593003269,
+    260080465, 399913824, 794496299, 190958621, 844975562, 578776312, 856698550, 553850922, 540015948, 260473438,
+)  # fmt: skip
+
+
 #: the named seed sets of ``--seeds``
 SEED_SETS = {
     "random20": RANDOM20,
@@ -111,6 +121,7 @@ SEED_SETS = {
     "random20e": RANDOM20E,
     "random20f": RANDOM20F,
     "random20g": RANDOM20G,
+    "random20h": RANDOM20H,
 }
 
 
