@@ -127,6 +127,21 @@ def test_energy_balance() -> None:
     np.testing.assert_allclose(np.sum(res.tau_external * tr.theta_dot, axis=1), -tr.omega @ m, rtol=1e-10)
 
 
+def test_external_moment_per_sample_and_scalar() -> None:
+    """An (n, 3) moment applies per sample (each sample's torques are those of its own constant moment) and a
+    scalar to every component; a moment of another shape is refused."""
+    d = _id1()
+    spm = SpmModel.build(d)
+    tr = eq30_trajectory(d, 1, 12)
+    m = np.random.default_rng(2).normal(size=(12, 3))
+    per = inverse_dynamics(spm, tr, m).tau_external
+    for k in (0, 5, 11):
+        np.testing.assert_allclose(per[k], inverse_dynamics(spm, tr, m[k]).tau_external[k], rtol=1e-14, atol=1e-14)
+    np.testing.assert_array_equal(inverse_dynamics(spm, tr, 2.0).tau, inverse_dynamics(spm, tr, (2.0, 2.0, 2.0)).tau)
+    with pytest.raises(ValueError):
+        inverse_dynamics(spm, tr, np.zeros(4))
+
+
 def test_multiplier_solve_equals_GT_tau() -> None:
     d = _id1()
     spm = SpmModel.build(d)

@@ -51,7 +51,7 @@ def _plain_kinematics(design: Design, grid: np.ndarray) -> tuple[np.ndarray, np.
     for phi, tilt, sigma in grid:
         ik = inverse_kinematics(design, orientation_matrix(phi, tilt, sigma))
         J = kinematic_jacobian(ik.v, ik.w, u_axes(design))[0]
-        # a serial singularity (b_i = 0: J not finite) has 1/kappa = 0
+        # an unreachable point's clamped leg can have b_i = 0 exactly (J not finite): 1/kappa = 0 then
         ic.append(1.0 / np.linalg.cond(J, 2) if np.all(np.isfinite(J)) else 0.0)
         az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in[0], 2 * np.pi))
         gaps = [az[1] - az[0], az[2] - az[1], az[0] + 2 * np.pi - az[2]]

@@ -197,10 +197,20 @@ def test_inverse_condition_of_the_grid_matches_an_svd() -> None:
     assert np.array_equal(kin.inverse_condition(odd), np.zeros(3))
 
 
+def test_inverse_condition_of_degenerate_and_extreme_scale_jacobians() -> None:
+    """Rank-1 J (no eigenvector from the cross products: the LAPACK fallback), and J scaled to 1e-100 or
+    1e+100, where J^T J underflows or overflows (1/kappa does not depend on the scale)."""
+    rank1 = np.outer([1.0, 2.0, -1.0], [0.5, 0.0, 3.0])
+    assert kin.inverse_condition(np.stack([rank1, np.diag([1.0, 0.0, 0.0])])) == pytest.approx([0.0, 0.0], abs=1e-15)
+    J = _with_singular_values((1.0, 0.2, 0.01), 3)
+    ic = kin.inverse_condition(np.stack([J, 1e-100 * J, 1e100 * J, 1e-170 * J]))
+    np.testing.assert_allclose(ic, 0.01, rtol=1e-13)
+
+
 def test_ik_axes_match_eq3_of_the_returned_angles() -> None:
     """The IK's v_i, found without trigonometric calls, are Eq. 3 of its input angles, for both
     architectures and every working mode, also where legs cannot close (the clamped angles)."""
-    grid = kin.workspace_grid(6, 19, 6, tilt_max=math.pi)
+    grid = kin.workspace_grid(8, 19, 8, tilt_max=math.pi)  # with phi = 90, sigma = 180 deg
     for d in (
         Design.from_degrees(47.2, 70, 88.4, 0.012, 0.1659),
         Design.from_degrees(60, 70, 90, 0.01, 0.2, gamma=35.0),
@@ -208,7 +218,7 @@ def test_ik_axes_match_eq3_of_the_returned_angles() -> None:
         for mode in ((1, 1, 1), (-1, 1, -1)):
             ik = kin.inverse_kinematics(d, kin.orientation_matrix(*grid.T), mode)
             assert 0 < ik.reachable.sum() < len(grid)
-            assert np.all((ik.theta_in > -math.pi) & (ik.theta_in <= math.pi))
+            assert np.all(np.abs(ik.theta_in) <= math.pi)
             V = np.stack([[ref_v(i, th[i], d.alpha1, d.gamma) for i in range(3)] for th in ik.theta_in])
             np.testing.assert_allclose(ik.v, V, rtol=0, atol=1e-14)
 

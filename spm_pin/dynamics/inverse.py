@@ -98,10 +98,16 @@ def inverse_dynamics(
 ) -> TorqueResult:
     """Closed-loop inverse dynamics along a trajectory: tau_a = G^T tau_tree - J^-T m (Eq. 18).
 
+    By :func:`closed_loop_torques` with the trajectory's input rates.
+
     Args:
         spm: the model (its design must be the trajectory's).
         traj: the motion.
         external_moment: (3,) or (n, 3) moment on the platform [N m], base frame.
+        num_threads: of ``rneaInParallel`` (default: 1 below 500 samples, else up to 4 cores).
+
+    Returns non-finite torques at a parallel singularity on the trajectory (:func:`trajectory_torques`
+    raises there).
     """
     u = u_axes(spm.design)
     U: vec.Vec = (u[:, 0], u[:, 1], u[:, 2])
@@ -143,10 +149,13 @@ def closed_loop_torques(
         omega, omega_dot: the platform's angular velocity [rad/s] and acceleration [rad/s^2], components
             (n, 1).
         p: :func:`spm_pin.kinematics.legs.platform_x` of the orientations.
-        external_moment: (3,) or (n, 3) moment on the platform [N m], base frame.
+        external_moment: (3,), (n, 3) or a scalar (every component) moment on the platform [N m], base
+            frame.
         input_rates: (theta_dot, theta_ddot), (n, 3) each; None: from omega and omega_dot by the closure
             (Eqs. 6, 8), infinite at a serial singularity.
         num_threads: of ``rneaInParallel`` (:func:`tree_torques`).
+
+    Returns non-finite torques at a parallel singularity (det A = 0), where J^-1 does not exist.
     """
     om, omd = omega, omega_dot
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -185,7 +194,11 @@ def closed_loop_torques(
         omk = vec.scale(b / det, col)
         tau_dyn = t_th + vec.dot(omk, F) - vec.dot(U, f)  # type: ignore[arg-type]
         m = np.asarray(external_moment, dtype=float)
-        mx, my, mz = (m[0], m[1], m[2]) if m.ndim == 1 else (m[:, 0:1], m[:, 1:2], m[:, 2:3])
+        if m.shape == (3,):
+            mx, my, mz = m[0], m[1], m[2]
+        else:  # a scalar or (n, 3): (n, 1) per component
+            mb = np.broadcast_to(m, (n, 3))
+            mx, my, mz = mb[:, 0:1], mb[:, 1:2], mb[:, 2:3]
         tau_ext = -(omk[0] * mx + omk[1] * my + omk[2] * mz)  # -J^-T m
     return tau_dyn, tau_ext
 

@@ -8,11 +8,15 @@ velocity (the velocity terms are quadratic) and the external moment's share depe
 so the second half of each trajectory repeats the first half's torques and only the first half is computed
 (the symmetry is checked on the samples, not assumed).
 
-Per design the kernel takes the inverse kinematics of those samples (which the evaluation's g3 already needs),
-writes the per-sample algebra of Eqs. 6-8 and 13-14 and of the joint angles out in components, runs one
-``rneaInParallel`` on the cut tree and contracts with the admissible-velocity map without forming it. The
-physics is :func:`spm_pin.dynamics.trajectory_torques`'s; ``tests/test_fast_evaluation.py`` checks every
-output against it (docs/performance.md, 'The fast evaluation').
+Per design the kernel takes the inverse kinematics of those samples (which the evaluation's g3 already needs)
+and computes Eq. 18 by :func:`spm_pin.dynamics.closed_loop_torques` (the per-sample algebra of Eqs. 6-8 and
+13-14 and of the joint angles in components, one ``rneaInParallel`` on the cut tree, the admissible-velocity
+map contracted without forming it), the code of :func:`spm_pin.dynamics.inverse_dynamics` too.
+``tests/test_fast_evaluation.py`` checks every output against :func:`spm_pin.dynamics.trajectory_torques` (its
+own trajectory, IK and rates, every sample: the samples and the mirror symmetry are checked, the algebra is
+shared); the algebra itself is checked against virtual power, the energy balance and Pinocchio's constraint
+multipliers in ``tests/test_dynamics.py``, the joint angles by the tree's closure in ``tests/test_model.py``
+(docs/performance.md, 'The fast evaluation').
 """
 
 from __future__ import annotations

@@ -105,7 +105,8 @@ class IKResult:
     """Inverse kinematics of n orientations.
 
     Attributes:
-        theta_in: (n, 3) input angles [rad] in (-pi, pi] (clamped where unreachable).
+        theta_in: (n, 3) input angles [rad] in [-pi, pi] (clamped where unreachable; -pi and pi, the same
+            angle, both occur).
         excess: (n, 3) how far |cos argument| exceeds 1 per leg (0 where the leg closes).
         reachable: (n,) True where all three legs close.
         w: (n, 3, 3) top axes w_i.
@@ -128,10 +129,11 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
     measured from n. The root theta_i = mu - m_i acos(c), c = (c2 - c1 u . w) / (s1 rho), gives
     b_i = m_i s1 rho sqrt(1 - c^2), so the working mode m_i = +1 selects b_i > 0 (docs/conventions.md, 'Legs
     and working modes'). With gamma = 0 (coaxial), u . w = -w_z and (rho, mu) are those of (w_x, w_y) from +y,
-    shifted by eta_i. Where w_i = +-u_i (rho = 0) the leg closes for every theta_i if c1 (u . w) = c2 (a
-    serial singularity, b_i = 0): theta_i = mu is returned there. cos(theta_i) and sin(theta_i) follow from
+    shifted by eta_i. Where w_i = +-u_i (rho < 1e-12, mu undefined) mu = 0 is taken (theta_i = eta_i when
+    coaxial, 0 in the leg frame of a general SPM); the leg closes there for every theta_i if c1 (u . w) = c2
+    (a serial singularity, b_i = 0), and theta_i = mu is returned. cos(theta_i) and sin(theta_i) follow from
     cos(mu), sin(mu), c and sqrt(1 - c^2) without trigonometric calls; they give v_i (Eq. 3) and theta_i
-    = atan2, in (-pi, pi].
+    = atan2, in [-pi, pi].
 
     Args:
         design: the design.

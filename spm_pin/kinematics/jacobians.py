@@ -99,6 +99,15 @@ def inverse_condition(J: Array) -> Array:
     rest = finite & ~good & (q > 0.0)
     if np.any(rest):  # no eigenvector came out (a degenerate J): LAPACK for those
         ic[rest] = _inverse_condition_lapack(Jf[rest])
+    # entries so small or large that J^T J underflows or overflows: again, J scaled by a power of 2 (exact;
+    # 1/kappa does not depend on the scale)
+    odd = finite & ~((q > 1e-100) & (q < 1e100))
+    if np.any(odd):
+        k = np.flatnonzero(odd)
+        big = np.abs(Jf[k]).max(axis=(1, 2))
+        k, big = k[big > 0.0], big[big > 0.0]  # J = 0 keeps 1/kappa = 0
+        if k.size:
+            ic[k] = inverse_condition(np.ldexp(Jf[k], -np.frexp(big)[1][:, None, None]))
     return ic.reshape(J.shape[:-2])
 
 

@@ -81,12 +81,12 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
     """Reduced leg compliance M = N^T C_leg N of :func:`leg_stiffness`, inverted blockwise, in components.
 
     Only the 4 x 4 M = N^T C_leg N = [[M_tt, m_ta], [m_ta^T, m_aa]] is formed. With the local frames
-    F_1 = [x_1 y_1 z_1], F_2 = [x_2 y_2 z_2] of :func:`link_frames`, F_2^T a_hat = e_z for the distal link,
-    so its share is [F_2 C_tt F_2^T, F_2 C_tr e_z, (C_rr)_zz]; the proximal share takes a_hat in the proximal
-    frame, a_1 = F_1^T a_hat. The arcs' in-plane and out-of-plane groups decouple (:func:`arc_compliance`),
-    which leaves C_tr e_z = (c05, c15, 0), C_tr a_1 = (c05 a_1z, c15 a_1z, c23 a_1x + c24 a_1y) and
-    a_1^T C_rr a_1 = c33 a_1x^2 + 2 c34 a_1x a_1y + c44 a_1y^2 + c55 a_1z^2. The actuator adds
-    (a_hat . u_i)^2 / K_act = a_1x^2 / K_act to m_aa. M is inverted by its Schur complement
+    F_1 = [x_1 y_1 z_1], F_2 = [x_2 y_2 z_2] of :func:`spm_pin.stiffness.beam.link_frames`, F_2^T a_hat = e_z
+    for the distal link, so its share is [F_2 C_tt F_2^T, F_2 C_tr e_z, (C_rr)_zz]; the proximal share takes
+    a_hat in the proximal frame, a_1 = F_1^T a_hat. The arcs' in-plane and out-of-plane groups decouple
+    (:func:`arc_compliance`), which leaves C_tr e_z = (c05, c15, 0), C_tr a_1 = (c05 a_1z, c15 a_1z,
+    c23 a_1x + c24 a_1y) and a_1^T C_rr a_1 = c33 a_1x^2 + 2 c34 a_1x a_1y + c44 a_1y^2 + c55 a_1z^2. The
+    actuator adds (a_hat . u_i)^2 / K_act = a_1x^2 / K_act to m_aa. M is inverted by its Schur complement
     s = m_aa - m^T M_tt^-1 m.
 
     v, w: (n, 3, 3) [sample, leg, xyz]. Returns M_tt^-1 (six entries), g = M_tt^-1 m, 1/s and a_hat, each
