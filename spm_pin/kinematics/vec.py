@@ -25,6 +25,7 @@ __all__ = [
     "scale",
     "add",
     "sub",
+    "unit",
     "sym_inverse",
     "sym_apply",
 ]
@@ -79,6 +80,13 @@ def add(a: Vec, b: Vec) -> Vec:
 def sub(a: Vec, b: Vec) -> Vec:
     """a - b."""
     return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
+def unit(a: Vec) -> Vec:
+    """a / |a|, and a itself (zero) where |a| = 0."""
+    n = np.sqrt(dot(a, a))
+    n = np.where(n > 0.0, n, 1.0)
+    return a[0] / n, a[1] / n, a[2] / n
 
 
 def sym_inverse(S: Sym) -> tuple[Sym, Array]:

@@ -17,7 +17,7 @@ from ..design import Design
 from ..errors import ConfigError
 from ..kinematics.ik import inverse_kinematics, require_reachable, u_axes
 from ..kinematics.orientation import orientation_matrix
-from ..kinematics.vec import SYM_INDEX, Sym, Vec, add, cross, dot, scale, sym_apply, sym_inverse
+from ..kinematics.vec import SYM_INDEX, Sym, Vec, add, cross, dot, scale, sym_apply, sym_inverse, unit
 from ..peaks import first_peak
 from .beam import arc_compliance, link_compliances
 from .settings import StiffnessSettings
@@ -105,8 +105,8 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
     wc = w.transpose(2, 1, 0).copy()
     x1: Vec = (uc[0], uc[1], uc[2])  # proximal frame: x = u_i, z = (u_i x v_i)/|.|, y = z x x
     x2: Vec = (vc[0], vc[1], vc[2])  # distal frame: x = v_i, z = (v_i x w_i)/|.| = a_hat, y = z x x
-    z1 = _unit(cross(x1, x2))
-    a = _unit(cross(x2, (wc[0], wc[1], wc[2])))
+    z1 = unit(cross(x1, x2))
+    a = unit(cross(x2, (wc[0], wc[1], wc[2])))
     y1, y2 = cross(z1, x1), cross(a, x2)
     a1x, a1y, a1z = dot(x1, a), dot(y1, a), dot(z1, a)  # a_hat in the proximal frame
     (X1, Y1), (X2, Y2) = _frame_terms(C1, x1, y1), _frame_terms(C2, x2, y2)
@@ -125,12 +125,6 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
     g = sym_apply(Ainv, mta)  # M_tt^-1 m
     s_inv = 1.0 / (maa - dot(mta, g))  # Schur complement^-1
     return Ainv, g, s_inv, a
-
-
-def _unit(x: Vec) -> Vec:
-    n = np.sqrt(dot(x, x))
-    n = np.where(n > 0.0, n, 1.0)
-    return x[0] / n, x[1] / n, x[2] / n
 
 
 def leg_stiffness(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> Array:
