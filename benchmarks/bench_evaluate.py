@@ -27,7 +27,6 @@ from plain_evaluation import plain_evaluate
 
 from spm_pin.config import StudyConfig
 from spm_pin.evaluate import EvaluationSettings, Evaluator
-from spm_pin.kinematics.ik import inverse_kinematics
 from spm_pin.paper import TABLE4, TABLE5
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -113,23 +112,22 @@ def main() -> None:
         )
         print(f"plain / fast: {mp / med['fast']:.0f} (target >= 200); plain / slow: {mp / med['slow']:.0f}")
     d = fast.design(paper[0])
-    ik = fast._class_ik(d)  # the parts of one evaluation, through its private steps
-    traj_ik = inverse_kinematics(d, fast._Q_traj)
-    assert fast._kernel is not None
+    ik, traj_ik, miss, _ = fast._shared_ik(d)  # the parts of one evaluation, through its private steps
+    assert fast._kernel is not None and traj_ik is not None
     kernel = fast._kernel
     print("parts of one fast evaluation (ID-I, median):")
-    print(f"  IK of the 120 classes              {median_ms(lambda: fast._class_ik(d), 100):.3f} ms")
-    print(f"  1/kappa, closure miss, gaps        {median_ms(lambda: fast._kinematics(d, ik), 100):.3f} ms")
-    print(f"  IK of the trajectory samples       {median_ms(lambda: inverse_kinematics(d, kernel.Q), 100):.3f} ms")
-    print(f"  deflections (g5, g6)               {median_ms(lambda: fast.deflections(d, ik), 100):.3f} ms")
+    label = f"IK + miss, {fast.n_classes} classes + {len(kernel)} samples"
+    print(f"  {label:<36s} {median_ms(lambda: fast._shared_ik(d), 100):.3f} ms")
+    print(f"  {'1/kappa, gaps':<36s} {median_ms(lambda: fast._kinematics(d, ik, miss), 100):.3f} ms")
+    print(f"  {'deflections (g5, g6)':<36s} {median_ms(lambda: fast.deflections(d, ik), 100):.3f} ms")
     print(
-        f"  torques (g7), {len(kernel)} samples          "
+        f"  {f'torques (g7), {len(kernel)} samples':<36s} "
         f"{median_ms(lambda: kernel.peaks(d, traj_ik, settings.constraints.external_moment), 100):.3f} ms"
     )
     from spm_pin.dynamics.inverse import cached_model
 
     others = iter([fast.design(paper[0] + 1e-6 * k) for k in range(1, 200)])
-    print(f"  Pinocchio model update             {median_ms(lambda: cached_model(next(others)), 100):.3f} ms")
+    print(f"  {'Pinocchio model update':<36s} {median_ms(lambda: cached_model(next(others)), 100):.3f} ms")
     # a general SPM: no z-symmetry, every one of the 1,440 grid points is computed (g1, g3-g7), under the
     # settings of studies/general-optimization.toml, for a feasible design that study found
     cfg = StudyConfig.from_file(ROOT / "studies" / "general-optimization.toml")

@@ -25,7 +25,9 @@ caught outside the feasible set (2026-12-20)'), before any run with the restarts
 generations instead of 200 had been chosen on seeds 1-20 (docs/history.md, 'Fewer generations for the time
 bound (2026-12-20)'), before any run with them; ``random20g`` after 20 polish points a sweep instead of 40 had
 been chosen on seeds 1-20, before any run with them; ``random20h`` in a fourth session, after the shared
-kernels were rewritten (which changes the search's path in the last bits), before any run with them.
+kernels were rewritten (which changes the search's path in the last bits), before any run with them;
+``random20i`` in a fifth session, after the evaluation's speed-up (again a change in the last bits), before
+any run with it.
 """
 
 from __future__ import annotations
@@ -112,6 +114,16 @@ RANDOM20H = (
 )  # fmt: skip
 
 
+#: drawn the same way in a fifth session (2026-12-21), after the evaluation's speed-up (the three-fold
+#: classes, the deflections by one matrix product, the joint angles from the axes' products), which changes
+#: the search's path in the last bits, before any run of it
+#: (docs/performance.md, 'The fifth session (2026-12-21)')
+RANDOM20I = (
+    135214985, 586661776, 583568919, 437653491, 873003510, 221730459, 967171449, 280301350, 583301183, 358042642,
+    907703065, 786834447, 222499577, 320536613, 861304084, 115445439, 136059246, 979165306, 571086422, 687316157,
+)  # fmt: skip
+
+
 #: the named seed sets of ``--seeds``
 SEED_SETS = {
     "random20": RANDOM20,
@@ -122,6 +134,7 @@ SEED_SETS = {
     "random20f": RANDOM20F,
     "random20g": RANDOM20G,
     "random20h": RANDOM20H,
+    "random20i": RANDOM20I,
 }
 
 

@@ -182,6 +182,11 @@ def _with_rotor(body: BodyInertia, design: Design) -> BodyInertia:
     return BodyInertia(body.mass, body.com, body.inertia + J * np.outer(u_b, u_b))
 
 
+#: the last design's mass properties: an evaluation asks for them twice (the mass, Eq. 20, and the Pinocchio
+#: model's inertias); matched by identity (a Design is frozen), so never a stale result
+_LAST: list[tuple[Design, MassProperties]] = []
+
+
 def mass_properties(design: Design) -> MassProperties:
     """The bodies' mass properties of a design, from its explicit values or the derived model.
 
@@ -193,7 +198,16 @@ def mass_properties(design: Design) -> MassProperties:
     given without inertia is a thin circular arc (links) of radius R or the scaled plate (platform), and
     without a COM it sits where the derived model puts it.
     The rotor inertia ``mass.rotor_inertia`` is added to the proximal body about u_i in both cases.
+    The arrays of the result are shared with later calls for the same design object: do not modify them.
     """
+    if _LAST and _LAST[0][0] is design:
+        return _LAST[0][1]
+    mp = _mass_properties(design)
+    _LAST[:] = [(design, mp)]
+    return mp
+
+
+def _mass_properties(design: Design) -> MassProperties:
     R, a1, a2 = design.R, design.alpha1, design.alpha2
     mm = design.mass
     if mm.is_explicit:

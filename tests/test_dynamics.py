@@ -142,6 +142,23 @@ def test_external_moment_per_sample_and_scalar() -> None:
         inverse_dynamics(spm, tr, np.zeros(4))
 
 
+def test_torques_of_a_tree_not_in_leg_major_order() -> None:
+    """The tree's (q, v, a) are a reshape of the per-leg values when its joints are leg-major (every model
+    spm_pin builds); otherwise they are scattered by idx_q / idx_v: both give the same torques."""
+    d = _id1()
+    spm = SpmModel.build(d)
+    tr = eq30_trajectory(d, 2, 16)
+    assert spm.leg_major
+    ref = inverse_dynamics(spm, tr, (5.0, 5.0, 5.0))
+    spm.leg_major = False
+    try:
+        other = inverse_dynamics(spm, tr, (5.0, 5.0, 5.0))
+    finally:
+        spm.leg_major = True
+    np.testing.assert_array_equal(other.tau, ref.tau)
+    assert np.max(np.abs(ref.tau)) > 1.0
+
+
 def test_multiplier_solve_equals_GT_tau() -> None:
     d = _id1()
     spm = SpmModel.build(d)

@@ -140,20 +140,44 @@ def test_alpha1_mirror_alone_is_a_twin_only_on_the_beta_90_face(x: tuple[float, 
     assert same_kinematics == is_twin and clearly_other != is_twin
 
 
+@pytest.mark.parametrize("mode", [(1, 1, 1), (-1, -1, -1), (1, -1, 1)])
 @pytest.mark.parametrize("grid", [(12, 10, 12), (6, 4, 4), (5, 3, 7)])
-def test_symmetry_reduction_gives_the_full_grid_values(grid: tuple[int, int, int]) -> None:
+def test_symmetry_reduction_gives_the_full_grid_values(grid: tuple[int, int, int], mode: tuple[int, int, int]) -> None:
+    """The classes (tilt, sigma - phi mod 120 deg) of a coaxial SPM in one working mode, (tilt, sigma - phi)
+    in mixed modes: 1/kappa, the gaps and the closure miss of every grid point from its class equal those
+    computed at the point itself."""
     ws = WorkspaceSettings(*grid)
     ev = Evaluator(EvaluationSettings(workspace=ws))
-    design = Design.from_degrees(*TABLE5["ID-I"]["x"])
+    design = Design.from_degrees(*TABLE5["ID-I"]["x"], working_mode=mode)
     reduced = ev.kinematic_point_values(design)
     pts = ws.grid()
     ik = inverse_kinematics(design, orientation_matrix(pts[:, 0], pts[:, 1], pts[:, 2]))
+    assert ik.reachable.mean() > 0.5  # mostly reachable: the values compared are the mechanism's
     full_ic = inverse_condition(kinematic_jacobian(ik.v, ik.w, U_AXES))
     np.testing.assert_allclose(reduced["inverse_condition"], full_ic, rtol=0, atol=1e-12)
     az = np.sort(np.mod(np.pi / 2 + ETA - ik.theta_in, 2 * np.pi), axis=1)
     full_gap = np.min(np.diff(np.concatenate([az, az[:, :1] + 2 * np.pi], axis=1), axis=1), axis=1)
     np.testing.assert_allclose(reduced["gap"], full_gap, rtol=0, atol=1e-12)
-    assert ev.n_classes < ev.n_points or grid == (5, 3, 7)
+    np.testing.assert_allclose(reduced["miss"], closure_miss(design, ik), rtol=0, atol=1e-12)
+    n_classes = ev.reduction(design).reduced.shape[0]
+    assert n_classes < len(pts) or grid == (5, 3, 7)
+    if grid == (12, 10, 12):  # 10 tilts x 12 values of sigma - phi (30 deg apart), or 4 of them mod 120 deg
+        assert n_classes == (120 if len(set(mode)) > 1 else 40)
+
+
+def test_mixed_working_modes_break_the_three_fold_symmetry() -> None:
+    """Q -> Q Rz(120 deg) relabels the legs: 1/kappa is unchanged when the legs share their working mode and
+    changes when they do not (why such designs keep the classes (tilt, sigma - phi))."""
+    ori = np.array([[0.3, 0.6, 1.1], [0.3, 0.6, 1.1 + 2.0 * math.pi / 3.0], [0.3, 0.6, 1.1 - 2.0 * math.pi / 3.0]])
+    Q = orientation_matrix(ori[:, 0], ori[:, 1], ori[:, 2])
+    values = {}
+    for mode in ((1, 1, 1), (1, -1, 1)):
+        design = Design.from_degrees(*TABLE5["ID-I"]["x"], working_mode=mode)
+        ik = inverse_kinematics(design, Q)
+        assert ik.reachable.all()
+        values[mode] = inverse_condition(kinematic_jacobian(ik.v, ik.w, U_AXES))
+    np.testing.assert_allclose(values[(1, 1, 1)], values[(1, 1, 1)][0], rtol=1e-12)
+    assert np.ptp(values[(1, -1, 1)]) > 1e-3
 
 
 def test_area_measure_weights_tilt_bands() -> None:
@@ -441,3 +465,23 @@ def test_optimizer_ranks_every_assemblable_design_before_every_unassemblable_one
     for x in (weak, near, TABLE5["ID-I"]["x"]):
         e = ev.evaluate_variables(x)
         assert e.feasible == bool(np.all(e.active_constraint_vector() <= 0.0))
+
+
+def test_rotation_map_rotates_both_compliance_blocks() -> None:
+    """``GridReduction.rotation_map`` against Rz C Rz^T written with einsum, for random 6 x 3 blocks and
+    every rotation of the paper's grid, in the column order [column, rotation, row] it documents."""
+    from spm_pin.evaluate.symmetry import grid_reduction
+
+    red = grid_reduction(WorkspaceSettings(12, 10, 12), z_symmetric=True, three_fold=True)
+    r = red.rotations.shape[0]
+    assert r == 12 and red.rotation_map.shape == (18, 18 * r)
+    C = np.random.default_rng(3).standard_normal((5, 6, 3))
+    got = (C.reshape(5, 18) @ red.rotation_map).reshape(5, 3, r, 6)  # [m, column l, rotation, row]
+    for q, (c, s) in enumerate(red.rotations):
+        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        for blk in (slice(0, 3), slice(3, 6)):
+            ref = np.einsum("ij,mjk,lk->mil", Rz, C[:, blk], Rz)  # [m, row i, column l]
+            np.testing.assert_allclose(got[:, :, q, blk].transpose(0, 2, 1), ref, rtol=0, atol=1e-14)
+    # each grid point's rotation is the one it is mapped to
+    g = red.rot_of_point
+    np.testing.assert_allclose(red.rotations[red.rotation_of_point], np.stack([g[:, 0, 0], g[:, 1, 0]], -1), atol=1e-14)

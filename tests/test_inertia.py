@@ -135,3 +135,19 @@ def test_derived_sliding_unit_sits_at_the_intermediate_joint(id1: Design) -> Non
     # angle between COM and the bisector h is alpha1/2, on the v side (+e_y)
     assert math.atan2(mp.slider.com[1], mp.slider.com[0]) == pytest.approx(id1.alpha1 / 2)
     assert np.all(np.linalg.eigvalsh(mp.slider.inertia) > 0)
+
+
+def test_mass_properties_are_reused_only_for_the_same_design_object() -> None:
+    """An evaluation asks twice for one design's mass properties (Eq. 20 and the Pinocchio inertias): the
+    second call returns the first result; another design, even one equal to it, is computed anew."""
+    from dataclasses import replace
+
+    d = Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659)
+    first = mass_properties(d)
+    assert mass_properties(d) is first
+    other = replace(d, R=0.2)
+    assert mass_properties(other).total != first.total
+    twin = replace(d)
+    again = mass_properties(twin)
+    assert again is not first and again.total == first.total
+    assert mass_properties(d) is not first  # the slot now holds the twin's

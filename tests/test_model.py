@@ -134,6 +134,22 @@ def test_update_in_place_equals_fresh_build() -> None:
         np.testing.assert_allclose(cm_a.joint2_placement.homogeneous, cm_b.joint2_placement.homogeneous, atol=1e-15)
 
 
+def test_updates_in_sequence_and_from_a_urdf_model_equal_fresh_builds() -> None:
+    """update writes only what differs from the model's current design (the theta axes of a coaxial SPM, the
+    stubs and the constant placements are left as they are): a chain of updates, and a model read from a URDF
+    (whose parameters the first update writes in full), end where a fresh build does."""
+    targets = [_id1(), Design.from_degrees(70.0, 95.0, 65.0, 0.012, 0.2, working_mode=(1, -1, 1)), _table1()]
+    for spm in (SpmModel.build(_table1()), SpmModel.from_urdf(Design.from_degrees(80.0, 80.0, 70.0, 0.01, 0.15))):
+        for d in targets:
+            spm.update(d)
+            _assert_same_model(spm.model, SpmModel.build(d).model)
+            fresh = SpmModel.build(d)
+            for cm_a, cm_b in zip(spm.constraint_models, fresh.constraint_models, strict=True):
+                np.testing.assert_allclose(
+                    cm_a.joint2_placement.homogeneous, cm_b.joint2_placement.homogeneous, atol=1e-15
+                )
+
+
 def test_urdf_path_gives_the_same_model() -> None:
     for d in (_id1(), Design.from_degrees(60.0, 75.0, 75.0, 0.010, 0.11, working_mode=(1, -1, 1))):
         _assert_same_model(SpmModel.build(d).model, SpmModel.from_urdf(d).model, tol=1e-12)

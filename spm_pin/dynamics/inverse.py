@@ -18,7 +18,7 @@ from ..design import Design
 from ..errors import UnreachableError
 from ..kinematics import vec
 from ..kinematics.ik import u_axes, v_axes, w_axes
-from ..kinematics.legs import passive_angles, platform_x
+from ..kinematics.legs import passive_angles_from_products, platform_x
 from ..model.closed_loop import SpmModel
 from ..peaks import first_peak
 from .trajectory import Trajectory, eq30_trajectory
@@ -136,7 +136,7 @@ def closed_loop_torques(
     """Eq. 18 for n mechanism states, written out in components: (tau_dynamic, tau_external), (n, 3) [N m].
 
     The joint rates and accelerations (Eqs. 13, 14), the joint angles
-    (:func:`spm_pin.kinematics.legs.passive_angles`), one ``rneaInParallel`` on the cut tree
+    (:func:`spm_pin.kinematics.legs.passive_angles_from_products`), one ``rneaInParallel`` on the cut tree
     (:func:`tree_torques`) and tau_a = G^T tau_tree - J^-T m without
     forming G: column k of G holds the joint rates for theta_dot = e_k, omega_k = J^-1 e_k, so with
     f_l = tau_psi_l P_l + tau_xi_l X_l and F = sum_l f_l, (G^T tau)_k = tau_theta_k + omega_k . F - u_k . f_k,
@@ -164,7 +164,8 @@ def closed_loop_torques(
         b = vec.dot(uxv, W)  # b_i = (u_i x v_i) . w_i (Eq. 7b)
         a2 = vec.dot(A, A)
         # psi_dot = ((r x w) . a) / |a|^2 = r . P and xi_dot = ((v x r) . a) / |a|^2 = r . X (Eq. 13)
-        P = vec.scale(1.0 / a2, vec.cross(W, A))
+        wxa = vec.cross(W, A)
+        P = vec.scale(1.0 / a2, wxa)
         X = vec.scale(1.0 / a2, vec.cross(A, V))
         th_d = vec.dot(A, om) / b if input_rates is None else input_rates[0]  # theta_dot = J omega (Eq. 8)
         r = vec.sub(om, vec.scale(th_d, U))
@@ -177,15 +178,20 @@ def closed_loop_torques(
             th_dd = input_rates[1]
         r2 = vec.sub(vec.sub(omd, vec.add(vec.scale(psi_d * th_d, uxv), vec.scale(xi_d, oxw))), vec.scale(th_dd, U))
         psi_dd, xi_dd = vec.dot(r2, P), vec.dot(r2, X)  # Eq. 14
-        psi, xi = passive_angles(spm.design, U, V, W, p)
+        psi, xi = passive_angles_from_products(  # the joint angles, from the products above
+            spm.design, b, vec.dot(V, W), vec.dot(U, W), vec.dot(p, wxa), vec.dot(A, p)
+        )
         n = theta_in.shape[0]
-        q, vq, aq = np.zeros((n, spm.model.nq)), np.zeros((n, spm.model.nv)), np.zeros((n, spm.model.nv))
-        iq, iv = spm.idx_q, spm.idx_v
-        q[:, iq[:, 0]], q[:, iq[:, 1]], q[:, iq[:, 2]] = theta_in, psi, xi
-        vq[:, iv[:, 0]], vq[:, iv[:, 1]], vq[:, iv[:, 2]] = th_d, psi_d, xi_d
-        aq[:, iv[:, 0]], aq[:, iv[:, 1]], aq[:, iv[:, 2]] = th_dd, psi_dd, xi_dd
+        q = _tree_vector(spm.idx_q, spm.model.nq, spm.leg_major, (theta_in, psi, xi))
+        vq = _tree_vector(spm.idx_v, spm.model.nv, spm.leg_major, (th_d, psi_d, xi_d))
+        aq = _tree_vector(spm.idx_v, spm.model.nv, spm.leg_major, (th_dd, psi_dd, xi_dd))
         tau = tree_torques(spm, q, vq, aq, num_threads)  # the cut tree, with gravity
-        t_th, t_psi, t_xi = tau[:, iv[:, 0]], tau[:, iv[:, 1]], tau[:, iv[:, 2]]  # (n, 3 legs)
+        if spm.leg_major:
+            tl = tau.reshape(n, 3, 3)
+            t_th, t_psi, t_xi = tl[..., 0], tl[..., 1], tl[..., 2]  # (n, 3 legs)
+        else:
+            iv = spm.idx_v
+            t_th, t_psi, t_xi = tau[:, iv[:, 0]], tau[:, iv[:, 1]], tau[:, iv[:, 2]]
         # tau_a = G^T tau_tree - J^-T m (Eq. 18), G never formed (docstring)
         f = vec.add(vec.scale(t_psi, P), vec.scale(t_xi, X))
         F = tuple(x[:, 0:1] + x[:, 1:2] + x[:, 2:3] for x in f)  # sum over the legs, (n, 1) per component
@@ -201,6 +207,18 @@ def closed_loop_torques(
             mx, my, mz = mb[:, 0:1], mb[:, 1:2], mb[:, 2:3]
         tau_ext = -(omk[0] * mx + omk[1] * my + omk[2] * mz)  # -J^-T m
     return tau_dyn, tau_ext
+
+
+def _tree_vector(idx: NDArray[np.int_], size: int, leg_major: bool, per_kind: tuple[Array, Array, Array]) -> Array:
+    """The tree's (n, size) configurations, velocities or accelerations of the per-leg values of the
+    (theta, psi, xi) joints, (n, 3 legs) each, at the indices ``idx`` (3 legs, 3 kinds); a reshape when the
+    tree is leg-major (``idx`` = 0..8 in order)."""
+    per = np.stack(per_kind, axis=-1)  # (n, 3 legs, 3 kinds)
+    if leg_major:
+        return per.reshape(per.shape[0], 9)
+    out = np.zeros((per.shape[0], size))
+    out[:, idx] = per
+    return out
 
 
 def _torque_result(t: Array, tau_dyn: Array, tau_ext: Array) -> TorqueResult:

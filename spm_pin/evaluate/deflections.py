@@ -35,7 +35,8 @@ def grid_deflections(
 
     Without ``class_ik`` the compliance comes from :func:`spm_pin.stiffness.cartesian_compliance` (its own IK)
     and is rotated with ``einsum`` (the slow path); with ``class_ik``, the IK of the classes'
-    representatives, the stiffness is assembled from it and the rotation is written out in components.
+    representatives, the stiffness is assembled from it and the rotation is one matrix product per design
+    (``red.rotation_map``).
 
     Returns:
         translation_m (3,), rotation_rad (3,), orientation of the largest translation and of the largest
@@ -53,30 +54,29 @@ def grid_deflections(
         worst = per_point.max(axis=0)
         t_row, r_row = per_point[:, :3].max(axis=1), per_point[:, 3:].max(axis=1)
     else:
-        P = _worst_per_point(design, st, red, class_ik)  # (6, n)
-        worst = P.max(axis=1)
-        t_row = np.maximum(np.maximum(P[0], P[1]), P[2])
-        r_row = np.maximum(np.maximum(P[3], P[4]), P[5])
+        P = _worst_per_point(design, st, red, class_ik)  # (n, 6)
+        worst = P.max(axis=0)
+        t_row = np.maximum(np.maximum(P[:, 0], P[:, 1]), P[:, 2])
+        r_row = np.maximum(np.maximum(P[:, 3], P[:, 4]), P[:, 5])
     k_t = first_peak(t_row)  # the first point of a tie (grid symmetry)
     k_r = first_peak(r_row)
     return worst[:3], worst[3:], grid[k_t], grid[k_r]
 
 
 def _worst_per_point(design: Design, st: StiffnessSettings, red: GridReduction, class_ik: IKResult) -> Array:
-    """The worst |deflection| of each component over the moment box at every grid point, (6, n), from the
-    classes' IK: K^-1 [0; I] per class (Eq. 27, :func:`spm_pin.stiffness.moment_compliance`), then
-    diag(Rz, Rz) C Rz^T to every grid point with c = cos g, s = sin g written out, point-major arrays
-    (numpy's reductions over axes of length 3 cost more than the arithmetic)."""
+    """The worst |deflection| of each component over the moment box at every grid point, (n, 6), from the
+    classes' IK: C = K^-1 [0; I] per class (Eq. 27, :func:`spm_pin.stiffness.moment_compliance`), rotated
+    to each of the grid's rotations Rz(g) as diag(Rz, Rz) C Rz^T by one matrix product with
+    ``red.rotation_map``, then the worst case over the box (Eq. 28) per row, per (class, rotation), and
+    gathered to the grid points."""
     Cm = moment_compliance(design, st, class_ik.v, class_ik.w)  # (m, 6, 3): K^-1 [0; I] (Eq. 27)
-    n = red.class_of_point.shape[0]
-    M = np.ascontiguousarray(Cm.transpose(1, 2, 0))[:, :, red.class_of_point].reshape(2, 3, 3, n)
-    c, s = red.rot_of_point[:, 0, 0], red.rot_of_point[:, 1, 0]
+    m, r = Cm.shape[0], red.rotations.shape[0]
+    flat = Cm.reshape(m, 18)
+    D = np.abs(flat @ red.rotation_map).reshape(m, 3, 6 * r)  # |diag(Rz, Rz) C Rz^T| [class, column, (rot, row)]
     m0, m1, m2 = (float(v) for v in st.moment_box)
-    out = np.empty((2, 3, n))
-    T0, T1, T2 = c * M[:, 0] - s * M[:, 1], s * M[:, 0] + c * M[:, 1], M[:, 2]  # rows of Rz M, (2, 3, n)
-    for r, Tr in enumerate((T0, T1, T2)):  # (Rz M Rz^T)[r, :] and its worst case over the box
-        d0 = np.abs(c * Tr[:, 0] - s * Tr[:, 1]) * m0
-        d1 = np.abs(s * Tr[:, 0] + c * Tr[:, 1]) * m1
-        d2 = np.abs(Tr[:, 2]) * m2
-        out[:, r] = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
-    return out.reshape(6, n)
+    d0, d1, d2 = D[:, 0] * m0, D[:, 1] * m1, D[:, 2] * m2  # moment component l on its bound (Eq. 28)
+    worst = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)  # (m, 6 r)
+    bad = ~np.all(np.isfinite(flat), axis=1)
+    if np.any(bad):  # 0 x inf in the product: an unbounded compliance is an unbounded deflection
+        worst[bad] = np.inf
+    return worst.reshape(m * r, 6)[red.class_of_point * r + red.rotation_of_point]

@@ -64,7 +64,9 @@ class Evaluator:
         self.settings = settings if settings is not None else EvaluationSettings()
         self.template = template if template is not None else Design.from_degrees(60.0, 90.0, 90.0, 0.01, 0.2)
         self.grid = self.settings.workspace.grid()  # (n, 3) [rad]
-        self._reductions: dict[bool, GridReduction] = {}
+        self._reductions: dict[tuple[bool, bool], GridReduction] = {}
+        # the classes' and the trajectory samples' orientations, stacked, per reduction
+        self._Q_both: dict[tuple[bool, bool], Array] = {}
         cs = self.settings.constraints
         # the Eq. 30 samples of g7 and g8 (and of g3 when either is active)
         traj = np.concatenate([trajectory_orientations(which, cs.trajectory_samples) for which in cs.trajectories])
@@ -88,15 +90,21 @@ class Evaluator:
 
     @property
     def n_classes(self) -> int:
-        """Number of symmetry classes the kinematic quantities of the template's architecture are computed on
-        (distinct (tilt, sigma - phi) for a coaxial SPM, every grid point for a general one)."""
+        """Number of symmetry classes the kinematic quantities of the template are computed on (distinct
+        (tilt, sigma - phi mod 120 deg) for a coaxial SPM with one working mode, (tilt, sigma - phi) with
+        mixed modes, every grid point for a general SPM; :meth:`reduction`)."""
         return int(self.reduction(self.template).reduced.shape[0])
 
     def reduction(self, design: Design) -> GridReduction:
-        """The grid's symmetry classes for ``design``'s architecture (computed once per architecture)."""
-        key = design.is_coaxial
+        """The grid's symmetry classes for ``design`` (computed once per architecture and kind of working
+        mode): (tilt, sigma - phi mod 120 deg) for a coaxial SPM whose legs share a working mode, (tilt,
+        sigma - phi) for other coaxial ones, every grid point for a general SPM."""
+        return self._reduction(_reduction_key(design))
+
+    def _reduction(self, key: tuple[bool, bool]) -> GridReduction:
+        """The classes of :func:`spm_pin.evaluate.symmetry.grid_reduction` of key (z-symmetric, 3-fold)."""
         if key not in self._reductions:
-            self._reductions[key] = grid_reduction(self.settings.workspace, z_symmetric=key)
+            self._reductions[key] = grid_reduction(self.settings.workspace, z_symmetric=key[0], three_fold=key[1])
         return self._reductions[key]
 
     def design(self, x: Sequence[float]) -> Design:
@@ -122,12 +130,29 @@ class Evaluator:
         """The inverse kinematics of the representatives of the grid's symmetry classes."""
         return inverse_kinematics(design, self.reduction(design).Q_reduced)
 
-    def _kinematics(self, design: Design, ik: IKResult) -> tuple[Array, Array, Array]:
-        """Per class, from the classes' IK: 1/kappa, closure miss [rad] and, for a coaxial SPM, the smallest
-        gap on the guide [rad] (+inf for a general SPM, which has no guide)."""
+    def _kinematics(self, design: Design, ik: IKResult, miss: Array | None = None) -> tuple[Array, Array, Array]:
+        """Per class, from the classes' IK: 1/kappa, closure miss [rad] (``miss`` when already computed)
+        and, for a coaxial SPM, the smallest gap on the guide [rad] (+inf for a general SPM: no guide)."""
         ic = inverse_condition(kinematic_jacobian(ik.v, ik.w, u_axes(design)))
         gap = min_unit_gap(ik.theta_in) if design.is_coaxial else np.full(ic.shape, np.inf)
-        return ic, closure_miss(design, ik), gap
+        return ic, closure_miss(design, ik) if miss is None else miss, gap
+
+    def _shared_ik(self, design: Design) -> tuple[IKResult, IKResult | None, Array, Array | None]:
+        """The IK and closure miss [rad] of the classes and of the trajectory samples (None without g3's
+        samples), computed as one batch (the same numbers as two calls: the IK is per orientation)."""
+        red = self.reduction(design)
+        if self._Q_traj is None:
+            ik = inverse_kinematics(design, red.Q_reduced)
+            return ik, None, closure_miss(design, ik), None
+        key = _reduction_key(design)
+        if key not in self._Q_both:
+            self._Q_both[key] = np.concatenate([red.Q_reduced, self._Q_traj])
+        both = inverse_kinematics(design, self._Q_both[key])
+        miss = closure_miss(design, both)
+        m = red.Q_reduced.shape[0]
+        head = IKResult(*(f[:m] for f in (both.theta_in, both.excess, both.reachable, both.w, both.v)))
+        tail = IKResult(*(f[m:] for f in (both.theta_in, both.excess, both.reachable, both.w, both.v)))
+        return head, tail, miss[:m], miss[m:]
 
     def evaluate(self, design: Design) -> Evaluation:
         """Objectives, constraints and diagnostics of ``design`` (never raises for a geometric failure)."""
@@ -136,18 +161,16 @@ class Evaluator:
         deg = np.degrees
         red = self.reduction(design)
         mass = float(total_mass(design))
-        class_ik = self._class_ik(design)  # serves g2-g4 and, in the fast evaluation, g5 and g6
-        ic, miss, gap = self._kinematics(design, class_ik)
+        # the classes' IK serves g2-g4 and, in the fast evaluation, g5 and g6; the trajectory samples' IK g3
+        # and, in the fast evaluation, g7
+        class_ik, traj_ik, class_miss, traj_miss_all = self._shared_ik(design)
+        ic, miss, gap = self._kinematics(design, class_ik, class_miss)
         gci = float(np.dot(red.weights, ic))  # Eq. 22
         k_ic = int(np.argmin(ic))
         # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
         k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
         max_miss = float(miss.max())
-        traj_miss: float | None = None
-        traj_ik: IKResult | None = None
-        if self._Q_traj is not None:
-            traj_ik = inverse_kinematics(design, self._Q_traj)  # serves g3 and, in the fast evaluation, g7
-            traj_miss = float(closure_miss(design, traj_ik).max())
+        traj_miss = None if traj_miss_all is None else float(traj_miss_all.max())
         g = dict.fromkeys(CONSTRAINT_NAMES)
         r_sin = design.R * math.sin(design.alpha1)
         # g1 (Eq. 25b): the base's size, the guide's radius R sin(alpha1) when coaxial; for a general SPM
@@ -299,20 +322,29 @@ class Evaluator:
 
         The pairs of the moving bodies (classes ``"legs"`` and ``"platform"``) of a coaxial SPM depend only on
         the tilt and on sigma - phi (turning the whole mechanism about z moves them together), so they are
-        searched once per class of the grid and of the trajectory samples; the base (its guide and columns
-        are not symmetric about z) is searched at every grid point and sample. A general SPM is searched at
-        every one. ``minimum`` covers ``[constraints] clearance_pairs``; ``per_pair`` adds every body pair's
+        searched once per (tilt, sigma - phi) class of the grid and of the trajectory samples (not mod 120
+        deg: the relabelling of the legs would map one pair to another); the base (its guide and columns are
+        not symmetric about z) is searched at every grid point and sample. A general SPM is searched at every
+        one. ``minimum`` covers ``[constraints] clearance_pairs``; ``per_pair`` adds every body pair's
         minimum (all classes); ``window`` searches only within +-``CLEARANCE_WINDOW`` min_clearance (g8).
 
         Raises:
             UnreachableError: a grid point or trajectory sample has no real inverse kinematics.
         """
-        red = self.reduction(design) if design.is_coaxial else None
+        # the z classes only: a body pair of the moving bodies is not mapped onto itself by the three-fold
+        # relabelling of the legs (per_pair reports each pair)
+        red = self._reduction((True, False)) if design.is_coaxial else None
         return clearance_report(design, self.settings.constraints, self.grid, red, self._samples, per_pair, window)
 
     def _clearance_constraint(self, design: Design, g: dict[str, float | None], diag: dict[str, Any]) -> None:
         g["g8"], extra = clearance_constraint(self.clearance(design, window=True), self.settings.constraints)
         diag.update(extra)
+
+
+def _reduction_key(design: Design) -> tuple[bool, bool]:
+    """(z-symmetric, three-fold) of :func:`spm_pin.evaluate.symmetry.grid_reduction` for ``design``: a coaxial
+    SPM, with its three legs in one working mode."""
+    return design.is_coaxial, design.is_coaxial and len(set(design.working_mode)) == 1
 
 
 def _add_note(diag: dict[str, Any], text: str) -> None:

@@ -25,6 +25,7 @@ __all__ = [
     "u_axes",
     "w_star",
     "w_axes",
+    "w_components",
     "v_axes",
     "IKResult",
     "inverse_kinematics",
@@ -70,10 +71,16 @@ def w_star(beta: float) -> Array:
 
 
 def w_axes(design: Design, Q: ArrayLike) -> Array:
-    """w_i = Q w_i* (Eq. 4): (n, 3, 3) rotations -> (n, 3, 3) [sample, leg, xyz]."""
-    Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
-    w = Q.reshape(-1, 3) @ w_star(design.beta).T  # one matrix product: [3 n + xyz, leg]
-    return w.reshape(-1, 3, 3).transpose(0, 2, 1)
+    """w_i = Q w_i* (Eq. 4): (n, 3, 3) rotations -> (n, 3, 3) [sample, leg, xyz], a view of the
+    component-major (xyz, leg, sample) array of :func:`w_components`."""
+    return w_components(design.beta, Q).transpose(2, 1, 0)
+
+
+def w_components(beta: float, Q: ArrayLike) -> Array:
+    """w_i = Q w_i* (Eq. 4) component-major: (n, 3, 3) rotations -> (3 xyz, 3 legs, n), contiguous, by one
+    batched matrix product: component c of w_i is w_i* . (row c of Q)."""
+    Qf = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
+    return np.matmul(w_star(beta), Qf.transpose(1, 2, 0))  # [c]: (leg, j) @ (j, sample)
 
 
 def v_axes(design: Design, theta_in: ArrayLike) -> Array:
@@ -111,6 +118,10 @@ class IKResult:
         reachable: (n,) True where all three legs close.
         w: (n, 3, 3) top axes w_i.
         v: (n, 3, 3) intermediate axes v_i.
+
+    From :func:`inverse_kinematics` these are views of leg-major (3 legs, n) and component-major (3 xyz,
+    3 legs, n) arrays, so that each component of a leg is contiguous (``w.transpose(2, 1, 0)`` is
+    contiguous): the component algebra of the kernels reads them without copies.
     """
 
     theta_in: Array
@@ -141,15 +152,15 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
         working_mode: (3,) or (n, 3) modes; default ``design.working_mode``.
     """
     mode = np.asarray(design.working_mode if working_mode is None else working_mode, dtype=float)
-    w = w_axes(design, Q)
-    n = w.shape[0]
-    wc = w.transpose(2, 0, 1).copy()  # component-major (3, n, 3): contiguous operands
+    mode = mode.T if mode.ndim == 2 else mode.reshape(3, 1)  # (3 legs, n) or (3 legs, 1)
+    wc = w_components(design.beta, Q)  # (3 xyz, 3 legs, n): every per-leg array below is (3 legs, n)
+    n = wc.shape[2]
     s1, c1, c2 = math.sin(design.alpha1), math.cos(design.alpha1), math.cos(design.alpha2)
     if design.is_coaxial:
         ex, en = wc[0], wc[1]  # w . e_x and w . n of leg i's frame, turned back by eta_i: mu - eta_i from +y
         u_dot_w = -wc[2]
     else:
-        se, ce = np.sin(ETA), np.cos(ETA)
+        se, ce = np.sin(ETA)[:, None], np.cos(ETA)[:, None]
         sg, cg = math.sin(design.gamma), math.cos(design.gamma)
         ex = ce * wc[0] + se * wc[1]  # w in leg i's frame
         wy = -se * wc[0] + ce * wc[1]
@@ -162,29 +173,31 @@ def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | N
         sin_mu, cos_mu = ex / rho, en / rho
     # w_i along u_i: closed for every theta_i when the leg's two arcs span exactly the angle between them
     at_axis = rho < 1e-12
-    if np.any(at_axis):
+    if at_axis.any():
         c = np.where(at_axis & (np.abs(num) <= 1e-12), 1.0, c)
         sin_mu, cos_mu = np.where(at_axis, 0.0, sin_mu), np.where(at_axis, 1.0, cos_mu)  # mu = 0 there
         c = np.where(np.isfinite(c), c, np.inf)
     excess = np.maximum(np.abs(c) - 1.0, 0.0)
-    if not np.all(np.isfinite(excess)):
+    if not np.isfinite(excess).all():
         excess = np.where(np.isfinite(excess), excess, 1e6)
     ca = np.clip(c, -1.0, 1.0)  # cos and sin of acos(c), the leg's half-opening
     sa = mode * np.sqrt(1.0 - ca * ca)
     ct = cos_mu * ca + sin_mu * sa  # theta_i (- eta_i when coaxial) = mu - m_i acos(c), its cosine and sine
     st = sin_mu * ca - cos_mu * sa
     theta = np.arctan2(st, ct)
-    v = np.empty((n, 3, 3))
+    vc = np.empty((3, 3, n))  # v_i (Eq. 3), (3 xyz, 3 legs, n)
     if design.is_coaxial:
-        theta = theta + ETA  # Eq. 3 with gamma = 0: v = [sin(theta - eta) s1, cos(theta - eta) s1, -c1]
+        theta += ETA[:, None]  # Eq. 3 with gamma = 0: v = [sin(theta - eta) s1, cos(theta - eta) s1, -c1]
         theta = np.where(theta > np.pi, theta - 2.0 * np.pi, theta)
-        v[..., 0], v[..., 1], v[..., 2] = st * s1, ct * s1, -c1
+        np.multiply(st, s1, out=vc[0])
+        np.multiply(ct, s1, out=vc[1])
+        vc[2] = -c1
     else:
-        v[..., 0] = -se * sg * c1 + (ce * st - se * cg * ct) * s1  # Eq. 3
-        v[..., 1] = ce * sg * c1 + (se * st + ce * cg * ct) * s1
-        v[..., 2] = -cg * c1 + sg * ct * s1
-    reachable = (excess[:, 0] == 0.0) & (excess[:, 1] == 0.0) & (excess[:, 2] == 0.0)
-    return IKResult(theta, excess, reachable, w, v)
+        vc[0] = -se * sg * c1 + (ce * st - se * cg * ct) * s1
+        vc[1] = ce * sg * c1 + (se * st + ce * cg * ct) * s1
+        vc[2] = -cg * c1 + sg * ct * s1
+    reachable = (excess[0] == 0.0) & (excess[1] == 0.0) & (excess[2] == 0.0)
+    return IKResult(theta.T, excess.T, reachable, wc.transpose(2, 1, 0), vc.transpose(2, 1, 0))
 
 
 def solve_ik(design: Design, orientation: ArrayLike) -> Array:

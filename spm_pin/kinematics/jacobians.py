@@ -25,8 +25,10 @@ def jacobians(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
     """
     vc, wc = np.moveaxis(v, -1, 0), np.moveaxis(w, -1, 0)  # components (n, 3) [sample, leg]
     a = cross((vc[0], vc[1], vc[2]), (wc[0], wc[1], wc[2]))  # Eq. 7a
-    A = np.empty(v.shape)
-    A[..., 0], A[..., 1], A[..., 2] = a
+    buf = np.empty((3, v.shape[-2]) + v.shape[:-2])  # (xyz, leg, sample...): samples contiguous
+    for k in range(3):
+        buf[k] = np.moveaxis(a[k], -1, 0)
+    A = np.moveaxis(buf, (0, 1), (-1, -2))
     u = np.asarray(u, dtype=float)
     b = u[..., 0] * a[0] + u[..., 1] * a[1] + u[..., 2] * a[2]  # Eq. 7b: (u_i x v_i) . w_i = u_i . (v_i x w_i)
     return A, b
@@ -35,8 +37,9 @@ def jacobians(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
 def kinematic_jacobian(v: Array, w: Array, u: Array) -> Array:
     """J = B^-1 A (Eq. 8), theta_dot = J omega. (n, 3, 3); rows a_i / b_i (inf at a serial singularity)."""
     A, b = jacobians(v, w, u)
+    J = np.empty_like(A)  # A's layout: samples contiguous
     with np.errstate(divide="ignore", invalid="ignore"):
-        return A / b[..., None]
+        return np.divide(A, b[..., None], out=J)
 
 
 def inverse_condition(J: Array) -> Array:
@@ -56,7 +59,9 @@ def inverse_condition(J: Array) -> Array:
     """
     J = np.asarray(J, dtype=float)
     Jf = J.reshape(-1, 3, 3)
-    Jc = Jf.transpose(1, 2, 0).copy()  # [row, column, sample]
+    Jc = Jf.transpose(1, 2, 0)  # [row, column, sample]
+    if Jc.strides[2] != Jc.itemsize:  # the samples not contiguous (as they are from kinematic_jacobian): a copy
+        Jc = Jc.copy()
     cols = [(Jc[0, k], Jc[1, k], Jc[2, k]) for k in range(3)]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # huge J: LAPACK below
         m00, m11, m22 = dot(cols[0], cols[0]), dot(cols[1], cols[1]), dot(cols[2], cols[2])  # M = J^T J

@@ -16,9 +16,21 @@ from ..design import Design
 from . import vec
 from .ik import ETA, u_axes, v_axes, w_axes
 
-__all__ = ["LegGeometry", "joint_angles", "platform_x", "passive_angles", "body_frame", "proximal_link"]
+__all__ = [
+    "LegGeometry",
+    "joint_angles",
+    "platform_x",
+    "passive_angles",
+    "passive_angles_from_products",
+    "xi_offset",
+    "body_frame",
+    "proximal_link",
+]
 
 Array = NDArray[Any]
+
+#: Rz(eta_i) e_x of the three legs as columns (xyz, leg)
+_RZ_ETA_EX = np.stack([np.cos(ETA), np.sin(ETA), np.zeros(3)])
 
 
 class LegGeometry:
@@ -61,39 +73,55 @@ def platform_x(Q: ArrayLike) -> vec.Vec:
 
     Q: (n, 3, 3) -> components (n, 3 legs).
     """
-    ex = np.stack([np.cos(ETA), np.sin(ETA), np.zeros(3)], axis=-1)  # (leg, xyz)
-    return vec.split(np.einsum("nij,lj->nli", np.asarray(Q, dtype=float).reshape(-1, 3, 3), ex))
+    Q = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
+    p = Q.reshape(-1, 3) @ _RZ_ETA_EX  # one matrix product: [3 n + xyz, leg]
+    p = p.reshape(-1, 3, 3)
+    return p[:, 0], p[:, 1], p[:, 2]
 
 
 def passive_angles(design: Design, U: vec.Vec, V: vec.Vec, W: vec.Vec, p: vec.Vec) -> tuple[Array, Array]:
-    """psi_i and xi_i [rad] (n, 3 legs) of the assembled mechanism from its axes, in the base frame.
-
-    With S_i the proximal body's frame, N = S_i n_leg = (v_i - cos(a1) u_i) / sin(a1) completes u_i to
-    the leg's plane and w_ref = cos(a1 + a2) u_i + sin(a1 + a2) N is S_i w_ref. psi_i is the signed angle
-    about v_i from w_ref to w_i. xi_i is the angle about w* of Rx(-eps) D_i^T Q Rz(eta_i), read off its
-    action on e_x (perpendicular to w*): D_i^T p = the components of Rot(v_i, -psi_i) p on S_i e_x,
-    S_i e_y, S_i e_z, with p = Q Rz(eta_i) e_x (docs/conventions.md, 'Joint names and joint angles').
+    """psi_i and xi_i [rad] (n, 3 legs), in (-pi, pi], of the assembled mechanism from its axes, in the base
+    frame: :func:`passive_angles_from_products` of the products of a_i = v_i x w_i it needs.
 
     U: the actuated axes u_i, components (3 legs,) or (n, 3); V, W: v_i, w_i (n, 3) per component; p: of
     :func:`platform_x`.
     """
-    a1, a2, b, g = design.alpha1, design.alpha2, design.beta, design.gamma
-    eps = g + a1 + a2 + b - math.pi
-    Nv = vec.scale(1.0 / math.sin(a1), vec.sub(V, vec.scale(math.cos(a1), U)))
-    Wref = vec.add(vec.scale(math.cos(a1 + a2), U), vec.scale(math.sin(a1 + a2), Nv))
-    psi = np.arctan2(vec.dot(vec.cross(Wref, W), V), vec.dot(W, Wref) - vec.dot(V, Wref) * vec.dot(W, V))
-    cp, sp = np.cos(psi), np.sin(psi)
-    vp = vec.dot(V, p)
-    pr = vec.add(vec.sub(vec.scale(cp, p), vec.scale(sp, vec.cross(V, p))), vec.scale(vp * (1.0 - cp), V))
-    sg, cg = math.sin(g), math.cos(g)
-    ex = vec.cross(U, Nv)
-    ey = vec.add(vec.scale(sg, U), vec.scale(cg, Nv))
-    ez = vec.sub(vec.scale(sg, Nv), vec.scale(cg, U))
-    yy, yz = vec.dot(pr, ey), vec.dot(pr, ez)
-    ce, se = math.cos(eps), math.sin(eps)
-    zx, zy, zz = vec.dot(pr, ex), ce * yy + se * yz, ce * yz - se * yy  # Rx(-eps) y
-    xi = np.arctan2(zy * math.cos(b) - zz * math.sin(b), zx)
+    A = vec.cross(V, W)  # a_i (Eq. 7a)
+    return passive_angles_from_products(
+        design, vec.dot(U, A), vec.dot(V, W), vec.dot(U, W), vec.dot(p, vec.cross(W, A)), vec.dot(A, p)
+    )
+
+
+def passive_angles_from_products(
+    design: Design, b: Array, vw: Array, uw: Array, p_wa: Array, a_p: Array
+) -> tuple[Array, Array]:
+    """psi_i and xi_i [rad] in (-pi, pi] from b_i = u_i . a_i (Eq. 7b), v_i . w_i, u_i . w_i,
+    p_i . (w_i x a_i) and a_i . p_i, a_i = v_i x w_i, p_i of :func:`platform_x` (each (n, 3 legs)).
+
+    psi_i is the signed angle about v_i from w_ref to w_i, where w_ref = cos(a1 + a2) u_i + sin(a1 + a2) N is
+    the proximal body's reference of w_i (N the unit vector of the leg's plane normal to u_i, towards v_i).
+    Normal to v_i, w_ref is a positive multiple of t = cos(a1) v_i - u_i, so psi_i = atan2(v_i . (t x w_i),
+    t . w_i) with v_i . (t x w_i) = -v_i . (u_i x w_i) = b_i and t . w_i = cos(a1) v_i . w_i - u_i . w_i.
+    xi_i is the angle about w_i, in the xi joint's frame F (where w_i = w_leg and v_i = Rx(-eps) v0,
+    :class:`LegGeometry`), from e_x to Q Rz(eta_i) e_x = p_i: the angle about w_i from c = w_i x v_i = -a_i
+    (fixed in F) to p_i, atan2(w_i . (c x p_i), c . p_i) = atan2(-p_i . (w_i x a_i), -a_i . p_i), plus the
+    design's constant angle from e_x to c in F (docs/conventions.md, 'Joint names and joint angles').
+    """
+    psi = np.arctan2(b, math.cos(design.alpha1) * vw - uw)
+    xi = np.arctan2(-p_wa, -a_p) + xi_offset(design)
+    xi = np.where(xi > math.pi, xi - 2.0 * math.pi, np.where(xi <= -math.pi, xi + 2.0 * math.pi, xi))
     return psi, xi
+
+
+def xi_offset(design: Design) -> float:
+    """The angle [rad] about w_leg from e_x to c = w_leg x Rx(-eps) v0 in the xi joint's frame (the reference
+    of :func:`passive_angles_from_products`): atan2(w_leg . (e_x x c), e_x . c)."""
+    g = LegGeometry(design)
+    ce, se = math.cos(g.eps), math.sin(g.eps)
+    vf = (g.v0[0], ce * g.v0[1] + se * g.v0[2], -se * g.v0[1] + ce * g.v0[2])  # Rx(-eps) v0
+    wl = g.w_leg
+    c = (wl[1] * vf[2] - wl[2] * vf[1], wl[2] * vf[0] - wl[0] * vf[2], wl[0] * vf[1] - wl[1] * vf[0])
+    return math.atan2(wl[1] * -c[2] + wl[2] * c[1], c[0])  # e_x x c = (0, -c_z, c_y)
 
 
 def body_frame(angle: float) -> Array:

@@ -49,6 +49,8 @@ class SpmModel:
         constraint_datas: their datas.
         joint_ids: (3, 3) joint ids [leg, kind].
         idx_q, idx_v: (3, 3) configuration / velocity indices [leg, kind].
+        leg_major: whether both are 0..8 in order (nq = nv = 9): a state (n, 3 legs, 3 kinds) is then the
+            tree's (n, 9) by a reshape.
         platform_joint: id of ``leg1_xi`` (carries the platform).
         platform_frame: frame id of ``platform``.
     """
@@ -63,6 +65,11 @@ class SpmModel:
             raise ValueError("the model lacks some of the joints leg{i}_{theta,psi,xi}")
         self.idx_q = np.array([[model.joints[int(j)].idx_q for j in row] for row in self.joint_ids], dtype=int)
         self.idx_v = np.array([[model.joints[int(j)].idx_v for j in row] for row in self.joint_ids], dtype=int)
+        self.leg_major = bool(
+            model.nq == model.nv == 9
+            and np.array_equal(self.idx_q.ravel(), np.arange(9))
+            and np.array_equal(self.idx_v.ravel(), np.arange(9))
+        )
         self.actuated_v = self.idx_v[:, 0].copy()
         self.passive_v = np.setdiff1d(np.arange(model.nv), self.actuated_v)
         self.platform_joint = int(self.joint_ids[0, 2])
@@ -88,6 +95,9 @@ class SpmModel:
             self.constraint_models.append(cm)
         self._baumgarte = DEFAULT_BAUMGARTE
         self._pool: pin.ModelPool | None = None
+        # the parameters the model holds; None: unknown (a model from a URDF), every field written at the
+        # first update
+        self._params: TreeParameters | None = None
         self._refresh_datas()
 
     # ------------------------------------------------------------------ construction
@@ -150,7 +160,9 @@ class SpmModel:
                     pin.FrameType.OP_FRAME,
                 )
             )
-        return cls(model, design)
+        spm = cls(model, design)
+        spm._params = p
+        return spm
 
     @classmethod
     def from_urdf(cls, design: Design) -> SpmModel:
@@ -166,28 +178,36 @@ class SpmModel:
 
     def update(self, design: Design) -> SpmModel:
         """Rewrite the model in place for ``design`` (same tree): joint placements and axes, inertias, the
-        closure frames and constraint placements; datas are recreated. Returns ``self``.
+        closure frames and constraint placements, each only where it differs from the current design's;
+        datas are recreated. Returns ``self``.
 
         Raises:
             ValueError: ``design`` is of the other architecture (its links have other names: build anew).
         """
         if design.architecture != self.design.architecture:
             raise ValueError(f"a {self.design.architecture} model cannot be updated to a {design.architecture} design")
-        p = TreeParameters.of(design)
+        p, old = TreeParameters.of(design), self._params
         m = self.model
+        first = old is None
+        theta_axis = old is None or not np.array_equal(p.u_leg, old.u_leg)  # fixed for a coaxial SPM (-e_z)
         for i in range(3):
             jt, jp, jx = (int(j) for j in self.joint_ids[i])
-            m.jointPlacements[jt] = p.theta_placement[i]
-            m.jointPlacements[jp] = pin.SE3.Identity()
+            if first:  # design-independent: Rz(eta_i), the identity and the stubs' inertia
+                m.jointPlacements[jt] = p.theta_placement[i]
+                m.jointPlacements[jp] = pin.SE3.Identity()
+                if i > 0:
+                    m.inertias[jx] = stub_inertia()
             m.jointPlacements[jx] = p.xi_placement
-            for jid, axis in ((jt, p.u_leg), (jp, p.v0), (jx, p.w_leg)):
-                old = m.joints[jid]
-                new = pin.JointModelRevoluteUnaligned(axis)
-                new.setIndexes(jid, old.idx_q, old.idx_v)
-                m.joints[jid] = new
+            for jid, axis, changed in ((jt, p.u_leg, theta_axis), (jp, p.v0, True), (jx, p.w_leg, True)):
+                if changed:
+                    j_old = m.joints[jid]
+                    new = pin.JointModelRevoluteUnaligned(axis)
+                    new.setIndexes(jid, j_old.idx_q, j_old.idx_v)
+                    m.joints[jid] = new
             m.inertias[jt] = p.slider
             m.inertias[jp] = p.distal
-            m.inertias[jx] = p.platform if i == 0 else stub_inertia()
+            if i == 0:
+                m.inertias[jx] = p.platform
         for k, (f_stub, f_plat) in enumerate(self.closure_frames):
             m.frames[f_plat].placement = p.closure_platform[k]
             m.frames[f_stub].placement = p.closure_stub
@@ -195,6 +215,7 @@ class SpmModel:
             cm.joint1_placement = p.closure_stub
             cm.joint2_placement = p.closure_platform[k]
         self.design = design
+        self._params = p
         self._refresh_datas()
         return self
 

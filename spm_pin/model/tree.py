@@ -53,6 +53,12 @@ def to_pin_inertia(body: BodyInertia, R_link_body: Array) -> pin.Inertia:
     return pin.Inertia(float(body.mass), com, 0.5 * (inertia + inertia.T))
 
 
+#: the design-independent rotations of the tree: Rz(eta_i) of the theta joints and of the platform's closure
+#: frames
+_RZ_ETA = tuple(rot_z(float(e)) for e in ETA)
+_ZERO = np.zeros(3)
+
+
 @dataclass(frozen=True)
 class TreeParameters:
     """Design-dependent numbers of the tree (joint placements, axes, inertias, frame placements)."""
@@ -76,8 +82,8 @@ class TreeParameters:
         mp = mass_properties(design)
         h = design.R * math.cos(design.beta)
         return cls(
-            theta_placement=tuple(pin.SE3(rot_z(float(e)), np.zeros(3)) for e in ETA),  # type: ignore[arg-type]
-            xi_placement=pin.SE3(rot_x(g.eps), np.zeros(3)),
+            theta_placement=tuple(pin.SE3(r, _ZERO) for r in _RZ_ETA),  # type: ignore[arg-type]
+            xi_placement=pin.SE3(rot_x(g.eps), _ZERO),
             u_leg=g.u_leg,
             v0=g.v0,
             w_leg=g.w_leg,
@@ -86,9 +92,7 @@ class TreeParameters:
             slider=to_pin_inertia(mp.slider, body_frame(g.pol_h)),
             distal=to_pin_inertia(mp.distal, body_frame(g.pol_e)),
             platform=to_pin_inertia(mp.platform, np.eye(3)),
-            closure_platform=tuple(  # type: ignore[arg-type]
-                pin.SE3(rot_z(float(e)), np.array([0.0, 0.0, h])) for e in ETA[1:]
-            ),
+            closure_platform=tuple(pin.SE3(r, np.array([0.0, 0.0, h])) for r in _RZ_ETA[1:]),  # type: ignore[arg-type]
             closure_stub=pin.SE3(np.eye(3), np.array([0.0, 0.0, h])),
         )
 

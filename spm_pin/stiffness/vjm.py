@@ -77,6 +77,43 @@ def _frame_terms(C: list[list[float]], x: Vec, y: Vec) -> tuple[Vec, Vec]:
     return Xp, Yp
 
 
+def _proximal_share(
+    design: Design, C1: list[list[float]], v: Vec, a: Vec
+) -> tuple[Sym, Vec, tuple[Array, Array, Array]]:
+    """The proximal link's share of M = N^T C_leg N (:func:`_leg_blocks`): F_1 C_tt F_1^T (six entries),
+    F_1 C_tr a_1 and a_1 = F_1^T a_hat, with the proximal frame F_1 = [x_1 y_1 z_1], x_1 = u_i, z_1 = (u_i x
+    v_i)/|.|, y_1 = z_1 x x_1. For a coaxial SPM u_i = -e_z, so z_1 = (v_y, -v_x, 0)/|.|, y_1 = (-z_1y,
+    z_1x, 0), and the products are written with those zeros left out (the same numbers).
+
+    v, a: v_i and a_hat, components (3 legs, n); C1: the proximal arc's local compliance (6 x 6 lists).
+    """
+    c22 = C1[2][2]
+    k0, k1, c01 = C1[0][0] - c22, C1[1][1] - c22, C1[0][1]  # X_1' = k0 x_1 + c01 y_1, Y_1' = c01 x_1 + k1 y_1
+    if design.is_coaxial:
+        nrm = np.sqrt(v[1] * v[1] + v[0] * v[0])  # |u_i x v_i| (sin(alpha1) where v_i is on its cone)
+        nrm = np.where(nrm > 0.0, nrm, 1.0)
+        zx, zy = v[1] / nrm, -v[0] / nrm
+        yx, yy = -zy, zx
+        a1x, a1y, a1z = -a[2], yx * a[0] + yy * a[1], zx * a[0] + zy * a[1]
+        # X_1' x_1^T + Y_1' y_1^T = k0 x_1 x_1^T + c01 (y_1 x_1^T + x_1 y_1^T) + k1 y_1 y_1^T, x_1 = -e_z
+        kyx = k1 * yx
+        Mtt: Sym = (kyx * yx, kyx * yy, -c01 * yx, k1 * yy * yy, -c01 * yy, k0)  # type: ignore[assignment]
+        t = C1[2][3] * a1x + C1[2][4] * a1y
+        s15 = C1[1][5] * a1z
+        mta: Vec = (s15 * yx + t * zx, s15 * yy + t * zy, -C1[0][5] * a1z)  # type: ignore[assignment]
+        return Mtt, mta, (a1x, a1y, a1z)
+    n = v[0].shape[-1]
+    uc = np.broadcast_to(u_axes(design).T[:, :, None], (3, 3, n)).copy()
+    x1: Vec = (uc[0], uc[1], uc[2])
+    z1 = unit(cross(x1, v))
+    y1 = cross(z1, x1)
+    a1x, a1y, a1z = dot(x1, a), dot(y1, a), dot(z1, a)  # a_hat in the proximal frame
+    X1, Y1 = _frame_terms(C1, x1, y1)
+    Mtt = tuple(X1[i] * x1[j] + Y1[i] * y1[j] for i, j in SYM_INDEX)  # type: ignore[assignment]
+    mta = add(scale(a1z, add(scale(C1[0][5], x1), scale(C1[1][5], y1))), scale(C1[2][3] * a1x + C1[2][4] * a1y, z1))
+    return Mtt, mta, (a1x, a1y, a1z)
+
+
 def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array) -> tuple[Sym, Vec, Array, Vec]:
     """Reduced leg compliance M = N^T C_leg N of :func:`leg_stiffness`, inverted blockwise, in components.
 
@@ -97,27 +134,20 @@ def _leg_blocks(design: Design, settings: StiffnessSettings, v: Array, w: Array)
     C2a = arc_compliance(design.R, design.alpha2, design.a, E, G)
     assert not (np.any(C1a[_DECOUPLED]) or np.any(C2a[_DECOUPLED]))
     C1, C2 = C1a.tolist(), C2a.tolist()  # Python floats: a numpy scalar times an array costs more
-    # component- and leg-major copies (3 xyz, 3 legs, n): contiguous operands, none broadcast along a short
+    # component- and leg-major arrays (3 xyz, 3 legs, n): contiguous operands, none broadcast along a short
     # axis (numpy's inner loops would then run over 3 elements)
-    n = v.shape[0]
-    uc = np.broadcast_to(u_axes(design).T[:, :, None], (3, 3, n)).copy()  # -z when coaxial
-    vc = v.transpose(2, 1, 0).copy()
-    wc = w.transpose(2, 1, 0).copy()
-    x1: Vec = (uc[0], uc[1], uc[2])  # proximal frame: x = u_i, z = (u_i x v_i)/|.|, y = z x x
+    vc = np.ascontiguousarray(v.transpose(2, 1, 0))  # no copy for the IK's own arrays
+    wc = np.ascontiguousarray(w.transpose(2, 1, 0))
     x2: Vec = (vc[0], vc[1], vc[2])  # distal frame: x = v_i, z = (v_i x w_i)/|.| = a_hat, y = z x x
-    z1 = unit(cross(x1, x2))
     a = unit(cross(x2, (wc[0], wc[1], wc[2])))
-    y1, y2 = cross(z1, x1), cross(a, x2)
-    a1x, a1y, a1z = dot(x1, a), dot(y1, a), dot(z1, a)  # a_hat in the proximal frame
-    (X1, Y1), (X2, Y2) = _frame_terms(C1, x1, y1), _frame_terms(C2, x2, y2)
+    y2 = cross(a, x2)
+    X2, Y2 = _frame_terms(C2, x2, y2)
     c22 = C1[2][2] + C2[2][2]
+    Mtt_p, mta_p, (a1x, a1y, a1z) = _proximal_share(design, C1, x2, a)
     Mtt: Sym = tuple(  # type: ignore[assignment]
-        X1[i] * x1[j] + Y1[i] * y1[j] + X2[i] * x2[j] + Y2[i] * y2[j] + (c22 if i == j else 0.0) for i, j in SYM_INDEX
+        Mtt_p[k] + X2[i] * x2[j] + Y2[i] * y2[j] + (c22 if i == j else 0.0) for k, (i, j) in enumerate(SYM_INDEX)
     )
-    mta = add(
-        add(scale(a1z, add(scale(C1[0][5], x1), scale(C1[1][5], y1))), scale(C1[2][3] * a1x + C1[2][4] * a1y, z1)),
-        add(scale(C2[0][5], x2), scale(C2[1][5], y2)),
-    )
+    mta = add(mta_p, add(scale(C2[0][5], x2), scale(C2[1][5], y2)))
     maa = C1[3][3] * a1x**2 + 2.0 * C1[3][4] * a1x * a1y + C1[4][4] * a1y**2 + C1[5][5] * a1z**2 + C2[5][5]
     if math.isfinite(settings.actuator_stiffness):
         maa = maa + a1x**2 / float(settings.actuator_stiffness)  # actuator spring about u_i (a_hat . u_i = a_1x)
