@@ -150,6 +150,32 @@ def test_updates_in_sequence_and_from_a_urdf_model_equal_fresh_builds() -> None:
                 )
 
 
+def test_a_built_model_equals_an_updated_one_to_the_last_bit() -> None:
+    """A study's worker builds its model from the first design it evaluates and updates it for the next:
+    build(d) and build(other).update(d) must give the same bits, or an evaluation depends on the worker's
+    history. (Adding a frame adds its zero inertia to its joint's, which rounded the platform's COM of the
+    first design below in the last bit; found by a resumed study that differed in one g7.)"""
+    rng = np.random.default_rng(4)
+    designs = [
+        Design.from_degrees(
+            56.9032932792129, 88.2139711110023, 88.65084351886296, 0.018670889824329153, 0.14396324690989712
+        )
+    ]
+    designs += [Design.from_degrees(*rng.uniform([45, 45, 60, 0.01, 0.1], [135, 135, 90, 0.02, 0.2])) for _ in range(5)]
+    designs += [Design.from_degrees(70.0, 95.0, 65.0, 0.01, 0.2, gamma=20.0)]
+    q, v, a = rng.standard_normal((3, 9))
+    for d in designs:
+        other = Design.from_degrees(60.0, 90.0, 90.0, 0.01, 0.2, gamma=30.0 if d.architecture == "general" else None)
+        built, updated = SpmModel.build(d), SpmModel.build(other).update(d)
+        for j in range(1, built.model.njoints):
+            assert np.array_equal(built.model.inertias[j].matrix(), updated.model.inertias[j].matrix()), j
+            assert np.array_equal(
+                built.model.jointPlacements[j].homogeneous, updated.model.jointPlacements[j].homogeneous
+            )
+        tau_b = pin.rnea(built.model, built.data, q, v, a)
+        assert np.array_equal(tau_b, pin.rnea(updated.model, updated.data, q, v, a))
+
+
 def test_urdf_path_gives_the_same_model() -> None:
     for d in (_id1(), Design.from_degrees(60.0, 75.0, 75.0, 0.010, 0.11, working_mode=(1, -1, 1))):
         _assert_same_model(SpmModel.build(d).model, SpmModel.from_urdf(d).model, tol=1e-12)

@@ -100,7 +100,7 @@ class TorqueKernel:
                 as :func:`spm_pin.dynamics.trajectory_torques` does.
         """
         for start, stop in self._segments:
-            if not np.all(ik.reachable[start:stop]):
+            if not ik.reachable[start:stop].all():
                 sub = IKResult(*(f[start:stop] for f in (ik.theta_in, ik.excess, ik.reachable, ik.w, ik.v)))
                 require_reachable(sub, self.orientation[start:stop])
         spm = cached_model(design)
@@ -114,8 +114,8 @@ class TorqueKernel:
         total = tau_dyn + tau_ext
         out = []
         for which, (start, stop) in zip(self.trajectories, self._segments, strict=True):
-            ok = np.all(np.isfinite(total[start:stop]), axis=1)
-            if not np.all(ok):
+            ok = np.isfinite(total[start:stop]).all(axis=1)
+            if not ok.all():
                 bad = start + int(np.argmax(~ok))
                 raise UnreachableError(np.degrees(self.orientation[bad]), 1, 0.0)
             k, leg = (int(i) for i in np.unravel_index(first_peak(bound[start:stop]), (stop - start, 3)))

@@ -76,7 +76,7 @@ def _worst_per_point(design: Design, st: StiffnessSettings, red: GridReduction, 
     m0, m1, m2 = (float(v) for v in st.moment_box)
     d0, d1, d2 = D[:, 0] * m0, D[:, 1] * m1, D[:, 2] * m2  # moment component l on its bound (Eq. 28)
     worst = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)  # (m, 6 r)
-    bad = ~np.all(np.isfinite(flat), axis=1)
-    if np.any(bad):  # 0 x inf in the product: an unbounded compliance is an unbounded deflection
+    bad = ~np.isfinite(flat).all(axis=1)
+    if bad.any():  # 0 x inf in the product: an unbounded compliance is an unbounded deflection
         worst[bad] = np.inf
     return worst.reshape(m * r, 6)[red.class_of_point * r + red.rotation_of_point]

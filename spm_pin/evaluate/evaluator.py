@@ -168,7 +168,7 @@ class Evaluator:
         gci = float(np.dot(red.weights, ic))  # Eq. 22
         k_ic = int(np.argmin(ic))
         # the gaps of unreachable points come from a clamped IK: judge g2 on the points that close
-        k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if np.any(miss <= 0.0) else int(np.argmin(gap))
+        k_gap = int(np.argmin(np.where(miss > 0.0, np.inf, gap))) if (miss <= 0.0).any() else int(np.argmin(gap))
         max_miss = float(miss.max())
         traj_miss = None if traj_miss_all is None else float(traj_miss_all.max())
         g = dict.fromkeys(CONSTRAINT_NAMES)

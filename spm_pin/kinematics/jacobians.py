@@ -23,12 +23,13 @@ def jacobians(v: Array, w: Array, u: Array) -> tuple[Array, Array]:
     v, w: (n, 3, 3); u: (3, 3) the design's actuated axes (:func:`spm_pin.kinematics.u_axes`; required: a
     general SPM's u_i are not the coaxial -e_z) -> A (n, 3, 3), b (n, 3).
     """
-    vc, wc = np.moveaxis(v, -1, 0), np.moveaxis(w, -1, 0)  # components (n, 3) [sample, leg]
-    a = cross((vc[0], vc[1], vc[2]), (wc[0], wc[1], wc[2]))  # Eq. 7a
-    buf = np.empty((3, v.shape[-2]) + v.shape[:-2])  # (xyz, leg, sample...): samples contiguous
+    a = cross((v[..., 0], v[..., 1], v[..., 2]), (w[..., 0], w[..., 1], w[..., 2]))  # Eq. 7a, (n, 3) each
+    lead = v.shape[:-2]
+    buf = np.empty((3, v.shape[-2]) + lead)  # (xyz, leg, sample...): samples contiguous
+    legs_first = (len(lead),) + tuple(range(len(lead)))
     for k in range(3):
-        buf[k] = np.moveaxis(a[k], -1, 0)
-    A = np.moveaxis(buf, (0, 1), (-1, -2))
+        buf[k] = a[k].transpose(legs_first)
+    A = buf.transpose(tuple(range(2, 2 + len(lead))) + (1, 0))
     u = np.asarray(u, dtype=float)
     b = u[..., 0] * a[0] + u[..., 1] * a[1] + u[..., 2] * a[2]  # Eq. 7b: (u_i x v_i) . w_i = u_i . (v_i x w_i)
     return A, b
@@ -68,7 +69,7 @@ def inverse_condition(J: Array) -> Array:
         m01, m02, m12 = dot(cols[0], cols[1]), dot(cols[0], cols[2]), dot(cols[1], cols[2])
         q = (m00 + m11 + m22) / 3.0
         finite = np.isfinite(q)  # where J is finite unless J^T J overflows
-        if not np.all(finite):
+        if not finite.all():
             finite[~finite] = np.all(np.isfinite(Jf[~finite]), axis=(-2, -1))
         b00, b11, b22 = m00 - q, m11 - q, m22 - q  # B = M - q I
         p = np.sqrt((b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (m01 * m01 + m02 * m02 + m12 * m12)) / 6.0)
@@ -102,12 +103,12 @@ def inverse_condition(J: Array) -> Array:
         good = finite & (q > 0.0) & np.isfinite(ic) & ((ne > 0.0) | (p == 0.0))
     ic = np.where(good, ic, 0.0)
     rest = finite & ~good & (q > 0.0)
-    if np.any(rest):  # no eigenvector came out (a degenerate J): LAPACK for those
+    if rest.any():  # no eigenvector came out (a degenerate J): LAPACK for those
         ic[rest] = _inverse_condition_lapack(Jf[rest])
     # entries so small or large that J^T J underflows or overflows: again, J scaled by a power of 2 (exact;
     # 1/kappa does not depend on the scale)
     odd = finite & ~((q > 1e-100) & (q < 1e100))
-    if np.any(odd):
+    if odd.any():
         k = np.flatnonzero(odd)
         big = np.abs(Jf[k]).max(axis=(1, 2))
         k, big = k[big > 0.0], big[big > 0.0]  # J = 0 keeps 1/kappa = 0

@@ -103,7 +103,9 @@ class SpmModel:
     # ------------------------------------------------------------------ construction
     @classmethod
     def build(cls, design: Design) -> SpmModel:
-        """Build the tree programmatically (``pin.Model.addJoint`` / ``appendBodyToJoint`` / ``addFrame``)."""
+        """Build the tree programmatically (``pin.Model.addJoint`` / ``appendBodyToJoint`` / ``addFrame``),
+        then write its parameters by :meth:`update`: a model built for a design and one updated to it are the
+        same to the last bit (so an evaluation does not depend on which design a process saw first)."""
         p = TreeParameters.of(design)
         model = pin.Model()
         model.name = "spm"
@@ -161,8 +163,9 @@ class SpmModel:
                 )
             )
         spm = cls(model, design)
-        spm._params = p
-        return spm
+        # every parameter written again by update: adding a frame adds its (zero) inertia to its joint's,
+        # which rounds the body's COM in the last bit, where update assigns it
+        return spm.update(design)
 
     @classmethod
     def from_urdf(cls, design: Design) -> SpmModel:

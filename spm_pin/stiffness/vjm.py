@@ -237,7 +237,7 @@ def moment_compliance(design: Design, settings: StiffnessSettings, v: Array, w: 
     Ktt, Ktr, Krr = _summed_blocks(design, settings, v, w)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         Cm, ok = _condensed(Ktt, Ktr, Krr)
-    if not np.all(ok):
+    if not ok.all():
         bad = ~ok
         rhs = np.zeros((int(bad.sum()), 6, 3))
         rhs[:, 3:, :] = np.eye(3)
@@ -264,7 +264,7 @@ def _condensed(Ktt: Sym, Ktr: Array, Krr: Sym) -> tuple[Array, NDArray[np.bool_]
         for j in range(3):
             Cm[:, i, j] = -x[j]
     ok = (det_t > _CONDENSED_MIN_DET * Ktt[0] * Ktt[3] * Ktt[5]) & (det_s > _CONDENSED_MIN_DET * S[0] * S[3] * S[5])
-    ok &= np.all(np.isfinite(Cm), axis=(-2, -1))
+    ok &= np.isfinite(Cm).all(axis=(-2, -1))
     return Cm, np.asarray(ok, dtype=bool)
 
 
