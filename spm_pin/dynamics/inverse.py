@@ -158,28 +158,44 @@ def closed_loop_torques(
     Returns non-finite torques at a parallel singularity (det A = 0), where J^-1 does not exist.
     """
     om, omd = omega, omega_dot
+    # a coaxial SPM's u_i = -e_z: its products written out (u x v = (v_y, -v_x, 0)), the same numbers as the
+    # general expressions, whose other terms are exact zeros
+    coax = spm.design.is_coaxial
     with np.errstate(divide="ignore", invalid="ignore"):
         A = vec.cross(V, W)  # a_i = v_i x w_i (Eq. 7a)
-        uxv = vec.cross(U, V)
-        b = vec.dot(uxv, W)  # b_i = (u_i x v_i) . w_i (Eq. 7b)
+        if coax:
+            nvx = -V[0]
+            b = V[1] * W[0] + nvx * W[1]  # b_i = (u_i x v_i) . w_i (Eq. 7b)
+        else:
+            uxv = vec.cross(U, V)
+            b = vec.dot(uxv, W)
         a2 = vec.dot(A, A)
         # psi_dot = ((r x w) . a) / |a|^2 = r . P and xi_dot = ((v x r) . a) / |a|^2 = r . X (Eq. 13)
         wxa = vec.cross(W, A)
         P = vec.scale(1.0 / a2, wxa)
         X = vec.scale(1.0 / a2, vec.cross(A, V))
         th_d = vec.dot(A, om) / b if input_rates is None else input_rates[0]  # theta_dot = J omega (Eq. 8)
-        r = vec.sub(om, vec.scale(th_d, U))
+        r = (om[0], om[1], om[2] + th_d) if coax else vec.sub(om, vec.scale(th_d, U))  # omega - theta_dot u
         psi_d, xi_d = vec.dot(r, P), vec.dot(r, X)
         oxw = vec.cross(om, W)
         if input_rates is None:
-            c = psi_d * th_d * vec.dot(A, uxv) + xi_d * vec.dot(A, oxw)  # closure bias (Eq. 6 differentiated)
+            a_uxv = A[0] * V[1] + A[1] * nvx if coax else vec.dot(A, uxv)
+            c = psi_d * th_d * a_uxv + xi_d * vec.dot(A, oxw)  # closure bias (Eq. 6 differentiated)
             th_dd = (vec.dot(A, omd) - c) / b
         else:
             th_dd = input_rates[1]
-        r2 = vec.sub(vec.sub(omd, vec.add(vec.scale(psi_d * th_d, uxv), vec.scale(xi_d, oxw))), vec.scale(th_dd, U))
+        s = psi_d * th_d
+        if coax:  # omega_dot - (psi_dot theta_dot (u x v) + xi_dot (omega x w)) - theta_ddot u
+            r2 = (
+                omd[0] - (s * V[1] + xi_d * oxw[0]),
+                omd[1] - (s * nvx + xi_d * oxw[1]),
+                omd[2] - xi_d * oxw[2] + th_dd,
+            )
+        else:
+            r2 = vec.sub(vec.sub(omd, vec.add(vec.scale(s, uxv), vec.scale(xi_d, oxw))), vec.scale(th_dd, U))
         psi_dd, xi_dd = vec.dot(r2, P), vec.dot(r2, X)  # Eq. 14
         psi, xi = passive_angles_from_products(  # the joint angles, from the products above
-            spm.design, b, vec.dot(V, W), vec.dot(U, W), vec.dot(p, wxa), vec.dot(A, p)
+            spm.design, b, vec.dot(V, W), -W[2] if coax else vec.dot(U, W), vec.dot(p, wxa), vec.dot(A, p)
         )
         n = theta_in.shape[0]
         q = _tree_vector(spm.idx_q, spm.model.nq, spm.leg_major, (theta_in, psi, xi))
@@ -198,7 +214,7 @@ def closed_loop_torques(
         col = vec.cross(tuple(x[:, _NEXT] for x in A), tuple(x[:, _AFTER_NEXT] for x in A))  # type: ignore[arg-type]
         det = vec.dot(A, col)[:, :1]
         omk = vec.scale(b / det, col)
-        tau_dyn = t_th + vec.dot(omk, F) - vec.dot(U, f)  # type: ignore[arg-type]
+        tau_dyn = t_th + vec.dot(omk, F) - (-f[2] if coax else vec.dot(U, f))  # type: ignore[arg-type]
         m = np.asarray(external_moment, dtype=float)
         if m.shape == (3,):
             mx, my, mz = m[0], m[1], m[2]
