@@ -200,8 +200,9 @@ def mass_properties(design: Design) -> MassProperties:
     The rotor inertia ``mass.rotor_inertia`` is added to the proximal body about u_i in both cases.
     The arrays of the result are shared with later calls for the same design object: do not modify them.
     """
-    if _LAST and _LAST[0][0] is design:
-        return _LAST[0][1]
+    last = _LAST[0] if _LAST else None
+    if last is not None and last[0] is design:
+        return last[1]
     mp = _mass_properties(design)
     _LAST[:] = [(design, mp)]
     return mp

@@ -394,3 +394,18 @@ def test_tracker_stops_at_a_parallel_singularity(table1: Design) -> None:
     path = th0 + np.outer(t, [-6.0, -5.0, -7.0])
     with pytest.raises(SingularityError, match="parallel singularity at t = "):
         kin.track_forward(table1, path, kin.orientation_matrix(*ori0)[0], t)
+
+
+@pytest.mark.parametrize("gamma", [None, 20.0])
+def test_ik_of_one_orientation_is_the_batch_s_to_the_last_bit(gamma: float | None) -> None:
+    """A command asking for one orientation (solve_ik, the stiffness at a point) gets the numbers the
+    evaluation's batches get: w_i = Q w_i* of a single Q goes through the batch's matrix product (a (3, 3) @
+    (3, 1) product alone rounds otherwise), and the rest is per orientation."""
+    d = Design.from_degrees(47.2, 91.7, 88.4, 0.012, 0.1659, gamma=gamma)
+    grid = kin.workspace_grid(6, 5, 6)
+    Q = kin.orientation_matrix(grid[:, 0], grid[:, 1], grid[:, 2])
+    full = kin.inverse_kinematics(d, Q)
+    for k in range(len(Q)):
+        one = kin.inverse_kinematics(d, Q[k : k + 1])
+        for name in ("theta_in", "excess", "w", "v"):
+            assert np.array_equal(getattr(one, name)[0], getattr(full, name)[k]), (k, name)

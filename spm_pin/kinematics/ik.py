@@ -80,6 +80,8 @@ def w_components(beta: float, Q: ArrayLike) -> Array:
     """w_i = Q w_i* (Eq. 4) component-major: (n, 3, 3) rotations -> (3 xyz, 3 legs, n), contiguous, by one
     batched matrix product: component c of w_i is w_i* . (row c of Q)."""
     Qf = np.asarray(Q, dtype=float).reshape(-1, 3, 3)
+    if Qf.shape[0] == 1:  # a (3, 3) @ (3, 1) product rounds otherwise than wider ones: as a batch of two
+        return np.matmul(w_star(beta), np.concatenate([Qf, Qf]).transpose(1, 2, 0))[:, :, :1]
     return np.matmul(w_star(beta), Qf.transpose(1, 2, 0))  # [c]: (leg, j) @ (j, sample)
 
 

@@ -80,8 +80,8 @@ def platform_x(Q: ArrayLike) -> vec.Vec:
 
 
 def passive_angles(design: Design, U: vec.Vec, V: vec.Vec, W: vec.Vec, p: vec.Vec) -> tuple[Array, Array]:
-    """psi_i and xi_i [rad] (n, 3 legs), in (-pi, pi], of the assembled mechanism from its axes, in the base
-    frame: :func:`passive_angles_from_products` of the products of a_i = v_i x w_i it needs.
+    """psi_i in [-pi, pi] and xi_i in (-pi, pi] [rad] (n, 3 legs) of the assembled mechanism from its axes,
+    in the base frame: :func:`passive_angles_from_products` of the products of a_i = v_i x w_i it needs.
 
     U: the actuated axes u_i, components (3 legs,) or (n, 3); V, W: v_i, w_i (n, 3) per component; p: of
     :func:`platform_x`.
@@ -95,7 +95,7 @@ def passive_angles(design: Design, U: vec.Vec, V: vec.Vec, W: vec.Vec, p: vec.Ve
 def passive_angles_from_products(
     design: Design, b: Array, vw: Array, uw: Array, p_wa: Array, a_p: Array
 ) -> tuple[Array, Array]:
-    """psi_i and xi_i [rad] in (-pi, pi] from b_i = u_i . a_i (Eq. 7b), v_i . w_i, u_i . w_i,
+    """psi_i in [-pi, pi] and xi_i in (-pi, pi] [rad] from b_i = u_i . a_i (Eq. 7b), v_i . w_i, u_i . w_i,
     p_i . (w_i x a_i) and a_i . p_i, a_i = v_i x w_i, p_i of :func:`platform_x` (each (n, 3 legs)).
 
     psi_i is the signed angle about v_i from w_ref to w_i, where w_ref = cos(a1 + a2) u_i + sin(a1 + a2) N is

@@ -83,7 +83,8 @@ def _proximal_share(
     """The proximal link's share of M = N^T C_leg N (:func:`_leg_blocks`): F_1 C_tt F_1^T (six entries),
     F_1 C_tr a_1 and a_1 = F_1^T a_hat, with the proximal frame F_1 = [x_1 y_1 z_1], x_1 = u_i, z_1 = (u_i x
     v_i)/|.|, y_1 = z_1 x x_1. For a coaxial SPM u_i = -e_z, so z_1 = (v_y, -v_x, 0)/|.|, y_1 = (-z_1y,
-    z_1x, 0), and the products are written with those zeros left out (the same numbers).
+    z_1x, 0), and the products are written with those zeros left out (the same frame and F_1 C_tt F_1^T;
+    m_ta's products are associated otherwise, which changes its last bits).
 
     v, a: v_i and a_hat, components (3 legs, n); C1: the proximal arc's local compliance (6 x 6 lists).
     """
