@@ -101,8 +101,7 @@ class TorqueKernel:
         """
         for start, stop in self._segments:
             if not ik.reachable[start:stop].all():
-                sub = IKResult(*(f[start:stop] for f in (ik.theta_in, ik.excess, ik.reachable, ik.w, ik.v)))
-                require_reachable(sub, self.orientation[start:stop])
+                require_reachable(ik.rows(slice(start, stop)), self.orientation[start:stop])
         spm = cached_model(design)
         u = u_axes(design)
         U: vec.Vec = (u[:, 0], u[:, 1], u[:, 2])  # (3 legs,) per component

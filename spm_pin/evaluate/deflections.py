@@ -16,7 +16,7 @@ from ..design import Design
 from ..kinematics.ik import IKResult
 from ..peaks import first_peak
 from ..stiffness.settings import StiffnessSettings
-from ..stiffness.vjm import cartesian_compliance, moment_compliance
+from ..stiffness.vjm import cartesian_compliance, moment_compliance, worst_over_moments
 from .symmetry import GridReduction
 
 __all__ = ["grid_deflections"]
@@ -73,9 +73,7 @@ def _worst_per_point(design: Design, st: StiffnessSettings, red: GridReduction, 
     m, r = Cm.shape[0], red.rotations.shape[0]
     flat = Cm.reshape(m, 18)
     D = np.abs(flat @ red.rotation_map).reshape(m, 3, 6 * r)  # |diag(Rz, Rz) C Rz^T| [class, column, (rot, row)]
-    m0, m1, m2 = (float(v) for v in st.moment_box)
-    d0, d1, d2 = D[:, 0] * m0, D[:, 1] * m1, D[:, 2] * m2  # moment component l on its bound (Eq. 28)
-    worst = d0 + d1 + d2 if st.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)  # (m, 6 r)
+    worst = worst_over_moments((D[:, 0], D[:, 1], D[:, 2]), st)  # (m, 6 r), Eq. 28
     bad = ~np.isfinite(flat).all(axis=1)
     if bad.any():  # 0 x inf in the product: an unbounded compliance is an unbounded deflection
         worst[bad] = np.inf

@@ -150,9 +150,7 @@ class Evaluator:
         both = inverse_kinematics(design, self._Q_both[key])
         miss = closure_miss(design, both)
         m = red.Q_reduced.shape[0]
-        head = IKResult(*(f[:m] for f in (both.theta_in, both.excess, both.reachable, both.w, both.v)))
-        tail = IKResult(*(f[m:] for f in (both.theta_in, both.excess, both.reachable, both.w, both.v)))
-        return head, tail, miss[:m], miss[m:]
+        return both.rows(slice(None, m)), both.rows(slice(m, None)), miss[:m], miss[m:]
 
     def evaluate(self, design: Design) -> Evaluation:
         """Objectives, constraints and diagnostics of ``design`` (never raises for a geometric failure)."""

@@ -132,6 +132,10 @@ class IKResult:
     w: Array
     v: Array
 
+    def rows(self, index: slice) -> IKResult:
+        """The inverse kinematics of the orientations ``index`` selects (views of these arrays)."""
+        return IKResult(self.theta_in[index], self.excess[index], self.reachable[index], self.w[index], self.v[index])
+
 
 def inverse_kinematics(design: Design, Q: ArrayLike, working_mode: ArrayLike | None = None) -> IKResult:
     """Input angles for given platform orientations (closure v_i . w_i = cos a2).

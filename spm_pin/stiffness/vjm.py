@@ -32,6 +32,7 @@ __all__ = [
     "cartesian_compliance",
     "DeflectionResult",
     "worst_deflections",
+    "worst_over_moments",
     "strength_constraints",
 ]
 
@@ -372,9 +373,7 @@ def worst_deflections(
         raise ConfigError("workspace", "no orientations to evaluate")
     v, w, reachable = _ik(design, ori, not skip_unreachable)
     Cm = np.abs(moment_compliance(design, settings, v, w))  # (n, 6, 3): K^-1 [0; I] (Eq. 27)
-    m0, m1, m2 = (float(x) for x in settings.moment_box)
-    d0, d1, d2 = Cm[..., 0] * m0, Cm[..., 1] * m1, Cm[..., 2] * m2  # (n, 6) each
-    per_point = d0 + d1 + d2 if settings.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
+    per_point = worst_over_moments((Cm[..., 0], Cm[..., 1], Cm[..., 2]), settings)  # (n, 6)
     per_point = np.where(reachable[:, None], per_point, 0.0)
     worst = per_point.max(axis=0)
     k_t = first_peak(per_point[:, :3].max(axis=1))  # the first point of a tie (grid symmetry)
@@ -382,6 +381,15 @@ def worst_deflections(
     return DeflectionResult(
         worst[:3], worst[3:], ori[k_t].copy(), ori[k_r].copy(), per_point, reachable, settings.moment_set
     )
+
+
+def worst_over_moments(abs_columns: tuple[Array, Array, Array], settings: StiffnessSettings) -> Array:
+    """The largest |Delta x_j| over the moment set (Eq. 28) from |C_m,jk|, the absolute compliance per unit
+    moment about axis k (each the same shape): sum_k |C_m,jk| m_k,max over the box (``"box"``), max_k
+    |C_m,jk| m_k,max one axis at a time (``"axes"``)."""
+    m0, m1, m2 = (float(x) for x in settings.moment_box)
+    d0, d1, d2 = abs_columns[0] * m0, abs_columns[1] * m1, abs_columns[2] * m2
+    return d0 + d1 + d2 if settings.moment_set == "box" else np.maximum(np.maximum(d0, d1), d2)
 
 
 def strength_constraints(
